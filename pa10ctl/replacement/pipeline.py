@@ -9,24 +9,38 @@
    and torque section and plot, the HTML overlay page;
 3. write them all at once through :func:`pa10ctl.support.files.write_outputs`, so an error at
    any point leaves no output file changed.
+
+It holds the whole program and its :class:`~pa10ctl.replacement.conversion.Conversion` in
+memory (about 1 KB per step with the CSV text). :func:`stream_program` makes the same CSV and
+report from a program of any length in bounded memory: it reads, converts and writes chunk by
+chunk (``pa10ctl replace`` uses it unless ``--torques`` or ``--html`` asks for every step).
 """
 
 from __future__ import annotations
 
 import os
+import shutil
+import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from pa10ctl.dynamics.closed_chain import Payload
 from pa10ctl.errors import InputError
 from pa10ctl.model import Robot, as_robot
 from pa10ctl.replacement.conversion import Conversion, Mode, convert
-from pa10ctl.replacement.program_csv import read_program
+from pa10ctl.replacement.program_csv import iter_program, read_program
 from pa10ctl.replacement.report import (
+    ConversionStats,
     ConversionSummary,
     conversion_csv,
+    csv_header,
+    csv_rows,
     deviation_report,
+    report_rows,
     summarize,
 )
 from pa10ctl.replacement.torques import (
@@ -37,9 +51,11 @@ from pa10ctl.replacement.torques import (
     torque_report,
     transform_option,
 )
-from pa10ctl.support.files import write_outputs
+from pa10ctl.support.arrays import Array
+from pa10ctl.support.files import staged_outputs, write_outputs
 
-__all__ = ["Replacement", "TorqueOptions", "replace_program"]
+__all__ = ["Replacement", "StreamedReplacement", "TorqueOptions", "replace_program",
+           "stream_program"]
 
 
 @dataclass(frozen=True)
@@ -86,6 +102,26 @@ def _figure_png(fig: Any) -> bytes:
     from pa10ctl.plots import figure_png
 
     return figure_png(fig)
+
+
+def _deviation_png(report: Path) -> Path:
+    return report.with_name(f"{report.stem}_deviation.png")
+
+
+def _deviation_link(png: Path) -> str:
+    return f"\n![TCP deviation per step]({png.name})\n"
+
+
+def _deviation_figure_png(conv: Conversion) -> bytes:
+    from pa10ctl.replacement.figures import deviation_figure
+
+    return _figure_png(deviation_figure(conv))
+
+
+def _check_folders(outputs: list[tuple[Path, str]]) -> None:
+    for path, what in outputs:
+        if not path.parent.is_dir():
+            raise InputError(what, "a path in an existing folder", str(path))
 
 
 def _relative_link(path: Path, report: Path) -> str:
@@ -139,9 +175,7 @@ def replace_program(
         outputs.append((report, "report"))
     if html_path is not None:
         outputs.append((Path(html_path), "html"))
-    for path, what in outputs:
-        if not path.parent.is_dir():
-            raise InputError(what, "a path in an existing folder", str(path))
+    _check_folders(outputs)
 
     program = read_program(program_path)
     ra, rb = as_robot(source), as_robot(target)
@@ -152,11 +186,9 @@ def replace_program(
     if report is not None:
         text = deviation_report(conv)
         if plot:
-            from pa10ctl.replacement.figures import deviation_figure
-
-            png = report.with_name(f"{report.stem}_deviation.png")
-            files[png] = _figure_png(deviation_figure(conv))
-            text += f"\n![TCP deviation per step]({png.name})\n"
+            png = _deviation_png(report)
+            files[png] = _deviation_figure_png(conv)
+            text += _deviation_link(png)
         if torques is not None:
             cmp = compare_torques(conv, torques.payload, ra, rb, torques.step_time,
                                   torques.samples_per_step, torques.profile,
@@ -179,3 +211,115 @@ def replace_program(
     written = write_outputs(files)
     return Replacement(conv, summarize(conv), cmp, tuple(written),
                        None if overlay is None else overlay.max_deviation)
+
+
+@dataclass(frozen=True)
+class StreamedReplacement:
+    """What :func:`stream_program` did.
+
+    Attributes:
+        summary: the figures of the whole conversion (as :func:`replace_program` gives them).
+        written: every file written, in order (CSV, plot, report).
+        chunks: chunks of the program converted.
+    """
+
+    summary: ConversionSummary
+    written: tuple[Path, ...]
+    chunks: int
+
+
+class _PlotSteps:
+    """The per-step arrays the deviation plot draws (72 bytes per step), gathered by chunk."""
+
+    def __init__(self) -> None:
+        self.parts: list[tuple[Array, ...]] = []
+
+    def add(self, conv: Conversion) -> None:
+        self.parts.append((conv.steps, conv.deviation, conv.position_error, conv.rotation_error))
+
+    def conversion(self, first: Conversion) -> Conversion:
+        """A :class:`Conversion` of every step holding only what the plot draws (the joint
+        values and poses are left out: they are not drawn)."""
+        steps, deviation, pos, rot = (np.concatenate(a) for a in zip(*self.parts, strict=True))
+        none = np.empty((len(steps), 0))
+        return Conversion(steps, none, none, none, none, deviation, pos, rot, (), (),
+                          first.mode, first.source, first.target, first.frame)
+
+
+def stream_program(
+    program_path: str | Path,
+    output_path: str | Path,
+    source: Robot | str | Path = "ux150",
+    target: Robot | str | Path = "bx100l",
+    mode: Mode = "thesis",
+    report_path: str | Path | None = None,
+    *,
+    plot: bool = True,
+    chunk_rows: int = 10_000,
+    progress: Callable[[int], None] | None = None,
+    **options: Any,
+) -> StreamedReplacement:
+    """:func:`replace_program` for a program of any length: read, convert and write it chunk by
+    chunk of ``chunk_rows`` steps; the files are the same, cell for cell.
+
+    Held in memory: one chunk (its rows, its :class:`Conversion` and its CSV text, about 1 KB
+    per step: 10 MB for 10 000 steps), the running figures of the summary and report
+    (:class:`~pa10ctl.replacement.report.ConversionStats`: constant, plus one line per flagged
+    step), and with a report and ``plot`` the 72 bytes per step the deviation plot draws. The
+    report's per-step table goes to an anonymous temporary file until the summary above it is
+    known. The CSV, the report and the plot are written through
+    :func:`pa10ctl.support.files.staged_outputs`: they appear complete when the last chunk is
+    converted, or not at all (a malformed line in any chunk, an error or SIGTERM leaves no
+    output file changed). The joint torques and the HTML overlay need every step at once: use
+    :func:`replace_program` for them.
+
+    Args:
+        program_path, output_path, source, target, mode, report_path, plot, options: as for
+            :func:`replace_program`.
+        chunk_rows: steps read and converted at a time.
+        progress: called with the number of steps converted so far after each chunk.
+
+    Raises:
+        InputError: an output path in a missing folder, or a bad ``chunk_rows``.
+        ProgramError: the program is malformed, naming its line (nothing is written).
+    """
+    report = None if report_path is None else Path(report_path)
+    outputs = [(Path(output_path), "output")]
+    if report is not None:
+        outputs.append((report, "report"))
+    _check_folders(outputs)
+    ra, rb = as_robot(source), as_robot(target)
+    png = _deviation_png(report) if report is not None and plot else None
+    paths = [Path(output_path)] + ([png] if png is not None else []) + \
+        ([report] if report is not None else [])
+    stats = ConversionStats()
+    drawn = _PlotSteps() if png is not None else None
+    first: Conversion | None = None
+    chunks = 0
+    with staged_outputs(paths) as streams, tempfile.TemporaryFile() as table:
+        csv = streams[0]
+        for chunk in iter_program(program_path, chunk_rows):
+            conv = convert(chunk, ra, rb, mode, **options)
+            if first is None:
+                first = conv
+                csv.write(csv_header(conv).encode("utf-8"))
+            csv.write(csv_rows(conv).encode("utf-8"))
+            stats.add(conv)
+            if report is not None:
+                table.write(report_rows(conv).encode("utf-8"))
+            if drawn is not None:
+                drawn.add(conv)
+            chunks += 1
+            if progress is not None:
+                progress(stats.steps)
+        assert first is not None  # iter_program refuses a program without steps
+        if drawn is not None:
+            streams[1].write(_deviation_figure_png(drawn.conversion(first)))
+        if report is not None:
+            out = streams[-1]
+            out.write(stats.report_head().encode("utf-8"))
+            table.seek(0)
+            shutil.copyfileobj(table, out)
+            if png is not None:
+                out.write(_deviation_link(png).encode("utf-8"))
+    return StreamedReplacement(stats.summary(), tuple(paths), chunks)

@@ -15,7 +15,8 @@ from pa10ctl.replacement.conversion import POSE_NAMES, Conversion, pose_mm_deg
 from pa10ctl.support.arrays import DEG
 from pa10ctl.support.text import csv_line, markdown_text
 
-__all__ = ["ConversionSummary", "conversion_csv", "deviation_report", "summarize"]
+__all__ = ["ConversionStats", "ConversionSummary", "conversion_csv", "csv_header", "csv_rows",
+           "deviation_report", "report_rows", "summarize"]
 
 
 @dataclass(frozen=True)
@@ -42,77 +43,148 @@ class ConversionSummary:
     max_rotation_deviation_deg: float | None
 
 
+_UNITS = ("mm", "mm", "mm", "deg", "deg", "deg")
+
+
+class ConversionStats:
+    """The figures of a conversion, gathered chunk by chunk (:meth:`add`) in constant memory,
+    apart from one line per flagged step.
+
+    After the chunks of a program, :meth:`summary` and :meth:`report_head` give what
+    :func:`summarize` and :func:`deviation_report` give for the whole conversion at once (the
+    RMS values are sums of per-chunk sums, so they may differ in the last bits, far below the
+    6 digits printed).
+    """
+
+    def __init__(self) -> None:
+        self.mode = self.source = self.target = self.frame = ""
+        self.steps = 0
+        self.ok = 0
+        self.flagged: list[str] = []
+        self.status_counts: dict[str, int] = {}
+        self.reachable = 0  # steps with a finite deviation
+        # dx, dy, dz [mm], droll, dpitch, dyaw [deg], position error [mm], rotation angle [deg]
+        self.max_abs = np.zeros(8)
+        self.sum_squares = np.zeros(8)
+        self.max_position_mm: float | None = None
+        self.max_rotation_deg: float | None = None
+
+    def add(self, conv: Conversion) -> None:
+        """Count the steps of ``conv`` (a chunk of the program, or all of it)."""
+        if self.steps == 0:
+            self.mode, self.source, self.target, self.frame = (conv.mode, conv.source,
+                                                               conv.target, conv.frame)
+        self.steps += len(conv.steps)
+        ok = conv.ok
+        self.ok += int(np.sum(ok))
+        self.flagged += [f"step {s}: {st}" for s, st, fine in
+                         zip(conv.steps.tolist(), conv.status, ok.tolist(), strict=True)
+                         if not fine]
+        for st in conv.status:
+            key = st.split(" (")[0]
+            self.status_counts[key] = self.status_counts.get(key, 0) + 1
+        dev = pose_mm_deg(conv.deviation)
+        reach = np.isfinite(dev[:, 0])
+        if reach.any():
+            cols = np.concatenate([dev[reach], conv.position_error[reach, None] * 1000.0,
+                                   conv.rotation_error[reach, None] / DEG], 1)
+            self.reachable += int(reach.sum())
+            self.max_abs = np.maximum(self.max_abs, np.max(np.abs(cols), 0))
+            self.sum_squares += np.sum(cols ** 2, 0)
+        for name, errors, scale in (("max_position_mm", conv.position_error, 1000.0),
+                                    ("max_rotation_deg", conv.rotation_error, 1.0 / DEG)):
+            finite = errors[np.isfinite(errors)]
+            if finite.size:
+                top = float(finite.max() * scale)
+                old = getattr(self, name)
+                setattr(self, name, top if old is None else max(old, top))
+
+    def summary(self) -> ConversionSummary:
+        """The :class:`ConversionSummary` of the steps added so far."""
+        return ConversionSummary(self.mode, self.source, self.target, self.frame, self.steps,
+                                 self.ok, tuple(self.flagged), self.max_position_mm,
+                                 self.max_rotation_deg)
+
+    def report_head(self, title: str | None = None) -> str:
+        """The report up to its per-step table's heading (the rows are :func:`report_rows`)."""
+        heading = title or f"Program conversion {self.source} -> {self.target}"
+        lines = [f"# {markdown_text(heading)}", "",
+                 f"- mode: **{markdown_text(self.mode)}**; matched frame: "
+                 f"{markdown_text(self.frame)}; steps: {self.steps}",
+                 "- deviation = target TCP - source TCP, in the source's base frame; angles in "
+                 "the thesis' RPY (R about Z, P about Y, Y about X)", ""]
+        lines += ["| status | steps |", "|---|---|"]
+        lines += [f"| {markdown_text(k)} | {v} |" for k, v in sorted(self.status_counts.items())]
+        lines += ["", "## Summary", ""]
+        lines += ["| quantity | max abs | RMS |", "|---|---|---|"]
+        if self.reachable:
+            rms = np.sqrt(self.sum_squares / self.reachable)
+            names = [f"d{n} [{u}]" for n, u in zip(POSE_NAMES, _UNITS, strict=True)]
+            names += ["position error [mm]", "rotation angle [deg]"]
+            lines += [f"| {n} | {m:.6g} | {r:.6g} |"
+                      for n, m, r in zip(names, self.max_abs, rms, strict=True)]
+        lines += ["", "## Steps", "",
+                  "| step | dx [mm] | dy [mm] | dz [mm] | dR [deg] | dP [deg] | dY [deg] "
+                  "| status |", "|---|---|---|---|---|---|---|---|"]
+        return "\n".join(lines) + "\n"
+
+
 def summarize(conv: Conversion) -> ConversionSummary:
     """The :class:`ConversionSummary` of ``conv``."""
-    pos = conv.position_error[np.isfinite(conv.position_error)] * 1000.0
-    rot = conv.rotation_error[np.isfinite(conv.rotation_error)] / DEG
-    flagged = tuple(f"step {s}: {st}" for s, st, ok in
-                    zip(conv.steps.tolist(), conv.status, conv.ok.tolist(), strict=True) if not ok)
-    return ConversionSummary(
-        conv.mode, conv.source, conv.target, conv.frame, len(conv.steps), int(np.sum(conv.ok)),
-        flagged, float(pos.max()) if pos.size else None, float(rot.max()) if rot.size else None)
+    stats = ConversionStats()
+    stats.add(conv)
+    return stats.summary()
 
 
 def _cell(v: float) -> str:
     return "" if not np.isfinite(v) else f"{v:.12g}"
 
 
-def conversion_csv(conv: Conversion) -> str:
-    """The output CSV: ``step, j1..j6`` (target, deg), ``src_*``, ``dst_*`` (mm, deg),
-    ``dev_*`` = dst - src, ``status``. Unreachable steps have empty joint and pose cells; the
-    status cell (it holds joint names) is quoted and guarded against spreadsheet formulas."""
-    nq = conv.q_target.shape[1]
-    head = ["step", *[f"j{i + 1}" for i in range(nq)]]
+def csv_header(conv: Conversion) -> str:
+    """The header line of :func:`conversion_csv`."""
+    head = ["step", *[f"j{i + 1}" for i in range(conv.q_target.shape[1])]]
     for pre in ("src", "dst", "dev"):
         head += [f"{pre}_{n}" for n in POSE_NAMES]
     head.append("status")
+    return ",".join(head) + "\n"
+
+
+def csv_rows(conv: Conversion) -> str:
+    """The step lines of :func:`conversion_csv` (of a chunk of the program, or all of it)."""
     data = np.concatenate([conv.q_target / DEG, pose_mm_deg(conv.pose_source),
                            pose_mm_deg(conv.pose_target), pose_mm_deg(conv.deviation)], 1)
     fmt = ",".join(["%.12g"] * data.shape[1])
     finite = np.isfinite(data).all(1)
-    lines = [",".join(head)]
+    lines = []
     for s, row, st, fin in zip(conv.steps.tolist(), data.tolist(), conv.status, finite.tolist(),
                                strict=True):
         cells = fmt % tuple(row) if fin else ",".join(_cell(v) for v in row)
-        lines.append(f"{s},{cells},{csv_line([st])}")
-    return "\n".join(lines) + "\n"
+        lines.append(f"{s},{cells},{csv_line([st])}\n")
+    return "".join(lines)
+
+
+def conversion_csv(conv: Conversion) -> str:
+    """The output CSV: ``step, j1..j6`` (target, deg), ``src_*``, ``dst_*`` (mm, deg),
+    ``dev_*`` = dst - src, ``status``. Unreachable steps have empty joint and pose cells; the
+    status cell (it holds joint names) is quoted and guarded against spreadsheet formulas."""
+    return csv_header(conv) + csv_rows(conv)
+
+
+def report_rows(conv: Conversion) -> str:
+    """The per-step rows of the report's table (of a chunk of the program, or all of it)."""
+    dev = pose_mm_deg(conv.deviation)
+    ok = np.isfinite(dev[:, 0])
+    fmt = " | ".join(["%.6g"] * 6)
+    lines = []
+    for s, row, st, fin in zip(conv.steps.tolist(), dev.tolist(), conv.status, ok.tolist(),
+                               strict=True):
+        cells = fmt % tuple(row) if fin else " | ".join(["-"] * 6)
+        lines.append(f"| {s} | {cells} | {markdown_text(st)} |\n")
+    return "".join(lines)
 
 
 def deviation_report(conv: Conversion, title: str | None = None) -> str:
     """A Markdown report: the set-up, max/RMS deviations, the status counts and every step."""
-    dev = pose_mm_deg(conv.deviation)
-    ok = np.isfinite(dev[:, 0])
-    n_ok = int(ok.sum())
-    heading = title or f"Program conversion {conv.source} -> {conv.target}"
-    lines = [f"# {markdown_text(heading)}", "",
-             f"- mode: **{markdown_text(conv.mode)}**; matched frame: "
-             f"{markdown_text(conv.frame)}; steps: {len(conv.steps)}",
-             "- deviation = target TCP - source TCP, in the source's base frame; angles in the "
-             "thesis' RPY (R about Z, P about Y, Y about X)", ""]
-    counts: dict[str, int] = {}
-    for s in conv.status:
-        key = s.split(" (")[0]
-        counts[key] = counts.get(key, 0) + 1
-    lines += ["| status | steps |", "|---|---|"]
-    lines += [f"| {markdown_text(k)} | {v} |" for k, v in sorted(counts.items())]
-    lines += ["", "## Summary", ""]
-    units = ("mm", "mm", "mm", "deg", "deg", "deg")
-    lines += ["| quantity | max abs | RMS |", "|---|---|---|"]
-    if n_ok:
-        for j, name in enumerate(POSE_NAMES):
-            col = dev[ok, j]
-            lines.append(f"| d{name} [{units[j]}] | {np.max(np.abs(col)):.6g} | "
-                         f"{np.sqrt(np.mean(col ** 2)):.6g} |")
-        pe = conv.position_error[ok] * 1000.0
-        re = conv.rotation_error[ok] / DEG
-        lines.append(f"| position error [mm] | {pe.max():.6g} | {np.sqrt(np.mean(pe**2)):.6g} |")
-        lines.append(f"| rotation angle [deg] | {re.max():.6g} | {np.sqrt(np.mean(re**2)):.6g} |")
-    lines += ["", "## Steps", "",
-              "| step | dx [mm] | dy [mm] | dz [mm] | dR [deg] | dP [deg] | dY [deg] | status |",
-              "|---|---|---|---|---|---|---|---|"]
-    fmt = " | ".join(["%.6g"] * 6)
-    for s, row, st, fin in zip(conv.steps.tolist(), dev.tolist(), conv.status, ok.tolist(),
-                               strict=True):
-        cells = fmt % tuple(row) if fin else " | ".join(["-"] * 6)
-        lines.append(f"| {s} | {cells} | {markdown_text(st)} |")
-    return "\n".join(lines) + "\n"
+    stats = ConversionStats()
+    stats.add(conv)
+    return stats.report_head(title) + report_rows(conv)

@@ -34,18 +34,21 @@ import signal
 import stat
 import tempfile
 import threading
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from types import FrameType
+from typing import BinaryIO
 
 from pa10ctl.errors import InputError, InputFileError
 
 __all__ = [
     "DEFAULT_MAX_INPUT_BYTES",
     "Terminated",
+    "open_input",
     "output_folder",
     "read_input",
     "read_text_input",
+    "staged_outputs",
     "write_output",
     "write_outputs",
 ]
@@ -71,6 +74,46 @@ def _check_path(path: str | os.PathLike[str], argument: str) -> Path:
 
 
 # -- inputs -------------------------------------------------------------------------------------
+def open_input(path: str | os.PathLike[str], argument: str = "input", *,
+               max_bytes: int = DEFAULT_MAX_INPUT_BYTES) -> BinaryIO:
+    """A regular file opened for reading in binary mode, for a caller that reads it in pieces.
+
+    The checks of :func:`read_input` are made at once (a FIFO is opened non-blocking, so it
+    cannot hang); the caller stops reading after ``max_bytes`` (the file may grow meanwhile).
+
+    Raises:
+        InputError: ``path`` is empty.
+        InputFileError: ``path`` is missing, not a regular file, unreadable or larger than
+            ``max_bytes``.
+    """
+    p = _check_path(path, argument)
+    name = str(p)
+    try:
+        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except FileNotFoundError:
+        raise InputFileError(argument, name, "file not found", "an existing file") from None
+    except IsADirectoryError:
+        raise InputFileError(argument, name, "a folder", "a regular file") from None
+    except OSError as exc:
+        raise InputFileError(argument, name, f"cannot be read ({exc.strerror})",
+                             "a readable file") from None
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise InputFileError(argument, name, "a folder", "a regular file")
+        if not stat.S_ISREG(info.st_mode):
+            raise InputFileError(argument, name, "a FIFO, device or socket", "a regular file")
+        if info.st_size > max_bytes:
+            raise InputFileError(argument, name, f"{info.st_size} bytes",
+                                 f"a regular file of at most {max_bytes} bytes")
+        return os.fdopen(os.dup(fd), "rb")
+    except OSError as exc:
+        raise InputFileError(argument, name, f"cannot be read ({exc.strerror})",
+                             "a readable file") from None
+    finally:
+        os.close(fd)
+
+
 def read_input(path: str | os.PathLike[str], argument: str = "input", *,
                max_bytes: int = DEFAULT_MAX_INPUT_BYTES) -> bytes:
     """The bytes of a regular file, read once.
@@ -84,35 +127,15 @@ def read_input(path: str | os.PathLike[str], argument: str = "input", *,
         InputError: ``path`` is empty.
         InputFileError: ``path`` is missing, not a regular file, unreadable or too large.
     """
-    p = _check_path(path, argument)
-    name = str(p)
-    try:
-        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
-    except FileNotFoundError:
-        raise InputFileError(argument, name, "file not found", "an existing file") from None
-    except IsADirectoryError:
-        raise InputFileError(argument, name, "a folder", "a regular file") from None
-    except OSError as exc:
-        raise InputFileError(argument, name, f"cannot be read ({exc.strerror})",
-                             "a readable file") from None
-    cap = f"a regular file of at most {max_bytes} bytes"
-    try:
-        info = os.fstat(fd)
-        if stat.S_ISDIR(info.st_mode):
-            raise InputFileError(argument, name, "a folder", "a regular file")
-        if not stat.S_ISREG(info.st_mode):
-            raise InputFileError(argument, name, "a FIFO, device or socket", "a regular file")
-        if info.st_size > max_bytes:
-            raise InputFileError(argument, name, f"{info.st_size} bytes", cap)
-        with os.fdopen(os.dup(fd), "rb") as f:
+    with open_input(path, argument, max_bytes=max_bytes) as f:
+        try:
             data = f.read(max_bytes + 1)
-    except OSError as exc:
-        raise InputFileError(argument, name, f"cannot be read ({exc.strerror})",
-                             "a readable file") from None
-    finally:
-        os.close(fd)
+        except OSError as exc:
+            raise InputFileError(argument, str(path), f"cannot be read ({exc.strerror})",
+                                 "a readable file") from None
     if len(data) > max_bytes:  # grew while we read it
-        raise InputFileError(argument, name, f"more than {max_bytes} bytes", cap)
+        raise InputFileError(argument, str(path), f"more than {max_bytes} bytes",
+                             f"a regular file of at most {max_bytes} bytes")
     return data
 
 
@@ -188,53 +211,103 @@ def write_output(path: str | os.PathLike[str], payload: bytes | str,
 
 
 def write_outputs(files: dict[Path, bytes | str], argument: str = "output") -> list[Path]:
-    """Write several files at their own paths, all or none (as far as a file system allows).
-
-    Every payload is first written to its temporary file beside its target; only when all of
-    them are on disk are they renamed over their targets, one after the other. A failure while
-    writing leaves every target as it was. Targets that are not regular files (devices) are
-    written directly at the end.
+    """Write several files at their own paths, all or none (as far as a file system allows);
+    see :func:`staged_outputs`.
 
     Returns:
         The paths, in the order given.
     """
-    staged: list[tuple[str, Path, int | None]] = []
-    direct: list[tuple[Path, bytes | str]] = []
-    try:
-        for path, payload in files.items():
-            out = _check_path(path, argument)
-            target = _resolve_target(out, argument)
-            try:
-                mode: int | None = os.stat(target).st_mode
-            except FileNotFoundError:
-                mode = None
-            if mode is not None and stat.S_ISDIR(mode):
-                raise InputError(argument, "a file path", f"{out} is a folder")
-            if mode is not None and not stat.S_ISREG(mode):
-                direct.append((target, payload))
-                continue
-            if not target.parent.is_dir():
-                raise InputError(argument, "a path in an existing folder", str(out))
-            data = payload.encode("utf-8") if isinstance(payload, str) else bytes(payload)
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp",
-                                       dir=target.parent)
-            staged.append((tmp, target, mode))
-            with os.fdopen(fd, "wb") as f:
-                f.write(data)
-                f.flush()
-                os.fsync(f.fileno())
-        for tmp, _target, mode in staged:
-            os.chmod(tmp, stat.S_IMODE(mode) if mode is not None else 0o666 & ~_umask())
-        for tmp, target, _mode in staged:
-            os.replace(tmp, target)
-    except BaseException:
-        for tmp, _, _ in staged:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
-        raise
-    for target, payload in direct:
-        write_output(target, payload, argument)
+    with staged_outputs(list(files), argument) as streams:
+        for stream, payload in zip(streams, files.values(), strict=True):
+            stream.write(payload.encode("utf-8") if isinstance(payload, str) else bytes(payload))
     return [Path(p) for p in files]
+
+
+@contextlib.contextmanager
+def staged_outputs(paths: Sequence[str | os.PathLike[str]], argument: str = "output"
+                   ) -> Iterator[list[BinaryIO]]:
+    """Several output files written piece by piece, that appear complete or not at all.
+
+    Usage::
+
+        with staged_outputs([csv_path, report_path]) as (csv, report):
+            for chunk in chunks:
+                csv.write(...)
+        # both files are in place now
+
+    Each regular target gets a temporary file created exclusively, under an unpredictable name
+    (``.NAME.PID.XXXXXXXX.tmp``), in its own folder; only when the block ends without an
+    exception are they all flushed to disk and renamed over their targets, one after the other.
+    An exception, or SIGTERM (raised as :class:`Terminated` in the main thread), removes them and
+    leaves every target as it was; the temporary files of a process that was killed are removed
+    by the next run that writes the same target. A target that exists but is not a regular file
+    (a device, a FIFO) is staged in an anonymous temporary file and copied to it at the end.
+
+    Yields:
+        One binary stream per path, in order.
+
+    Raises:
+        InputError: a path is empty, is a folder, or its folder does not exist (nothing is
+            created).
+    """
+    targets: list[tuple[Path, int | None]] = []
+    for path in paths:
+        out = _check_path(path, argument)
+        target = _resolve_target(out, argument)
+        try:
+            mode: int | None = os.stat(target).st_mode
+        except FileNotFoundError:
+            mode = None
+        if mode is not None and stat.S_ISDIR(mode):
+            raise InputError(argument, "a file path", f"{out} is a folder")
+        if (mode is None or stat.S_ISREG(mode)) and not target.parent.is_dir():
+            raise InputError(argument, "a path in an existing folder", str(out))
+        targets.append((target, mode))
+    staged: list[tuple[BinaryIO, str | None, Path, int | None]] = []
+    try:
+        with _sigterm_raises():
+            for target, mode in targets:
+                if mode is not None and not stat.S_ISREG(mode):
+                    staged.append((tempfile.TemporaryFile(), None, target, mode))
+                    continue
+                _remove_stale_temporaries(target)
+                fd, name = tempfile.mkstemp(prefix=f".{target.name}.{os.getpid()}.",
+                                            suffix=".tmp", dir=target.parent)
+                staged.append((os.fdopen(fd, "w+b"), name, target, mode))
+            yield [stream for stream, *_ in staged]
+            for stream, tmp, _target, mode in staged:
+                stream.flush()
+                if tmp is not None:
+                    os.fsync(stream.fileno())
+                    os.chmod(tmp, stat.S_IMODE(mode) if mode is not None else 0o666 & ~_umask())
+            for stream, tmp, target, _mode in staged:
+                if tmp is not None:
+                    stream.close()
+                    os.replace(tmp, target)
+            for stream, tmp, target, _mode in staged:
+                if tmp is None:  # /dev/null, a FIFO: written directly, never renamed
+                    stream.seek(0)
+                    with open(target, "wb", buffering=0) as f:
+                        shutil.copyfileobj(stream, f)
+    finally:
+        for stream, tmp, _target, _mode in staged:
+            stream.close()
+            if tmp is not None:
+                with contextlib.suppress(OSError):
+                    os.unlink(tmp)
+
+
+_TEMPORARY = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.[A-Za-z0-9_]{8}\.tmp$")
+
+
+def _remove_stale_temporaries(target: Path) -> None:
+    """Remove the temporary files of ``target`` left by processes that were killed."""
+    with contextlib.suppress(OSError):
+        for entry in target.parent.iterdir():
+            m = _TEMPORARY.match(entry.name)
+            if m and m["name"] == target.name and entry.is_file() and not entry.is_symlink() \
+                    and not _pid_alive(int(m["pid"])):
+                entry.unlink()
 
 
 def _pid_alive(pid: int) -> bool:
