@@ -450,7 +450,7 @@ def _replace_as(args: argparse.Namespace, options: dict[str, Any]) -> int:
 def cmd_replace(args: argparse.Namespace) -> int:
     from dataclasses import asdict
 
-    from pa10ctl.replacement import replace_program
+    from pa10ctl.replacement import replace_program, stream_program
 
     options: dict[str, Any] = {
         "branch": args.branch, "base_offset": _pose_option(args.base_offset),
@@ -458,9 +458,14 @@ def cmd_replace(args: argparse.Namespace) -> int:
     if Path(args.program).suffix.lower() == ".as":
         return _replace_as(args, options)
     torque_options = _torque_options(args)
-    done = replace_program(args.program, args.output, args.source, args.target, args.mode,
-                           args.report, torques=torque_options, html_path=args.html, **options)
-    conv, s, cmp = done.conversion, done.summary, done.torques
+    if torque_options is None and args.html is None:  # chunk by chunk, in bounded memory
+        done: Any = stream_program(args.program, args.output, args.source, args.target,
+                                   args.mode, args.report, **options)
+    else:  # the torques and the page need every step at once
+        done = replace_program(args.program, args.output, args.source, args.target, args.mode,
+                               args.report, torques=torque_options, html_path=args.html,
+                               **options)
+    s, cmp = done.summary, getattr(done, "torques", None)
     summary: dict[str, Any] = {"output": str(args.output), "report": args.report,
                                **asdict(s), "flagged": list(s.flagged)}
     if cmp is not None and torque_options is not None:
@@ -472,8 +477,8 @@ def cmd_replace(args: argparse.Namespace) -> int:
         print(json.dumps(_jsonable(summary), indent=2))
         return 0
     t = terminal_text
-    print(f"converted {s.steps} steps, {s.ok} ok ({t(conv.source)} -> {t(conv.target)}, "
-          f"mode {conv.mode}, frame {t(conv.frame)})")
+    print(f"converted {s.steps} steps, {s.ok} ok ({t(s.source)} -> {t(s.target)}, "
+          f"mode {s.mode}, frame {t(s.frame)})")
     if s.max_position_deviation_mm is not None:
         print(f"max deviation: {s.max_position_deviation_mm:.6g} mm, "
               f"{s.max_rotation_deviation_deg:.6g} deg")
@@ -485,7 +490,7 @@ def cmd_replace(args: argparse.Namespace) -> int:
                   + ", ".join(f"{t(n)} {x:.4g}" for n, x in zip(m.joints, m.peak_tau, strict=True)))
         for line in cmp.flags:
             print(f"  {t(line)}")
-    if done.overlay_max_deviation is not None:
+    if getattr(done, "overlay_max_deviation", None) is not None:
         print(f"overlay: max TCP distance {done.overlay_max_deviation * 1000:.6g} mm")
     print("wrote " + ", ".join(t(str(p)) for p in done.written))
     return 0

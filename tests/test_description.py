@@ -333,7 +333,7 @@ def test_shipped_pa10_extends_pa10_7c() -> None:
 
 
 @pytest.mark.parametrize("text, fld, fragment", [
-    ('[robot]\nname = "x"\nextends = "missing.toml"\n', None, "file not found"),
+    ('[robot]\nname = "x"\nextends = "missing.toml"\n', "extends", "file not found"),
     ('[robot]\nname = "x"\nextends = "b.toml"\n', "extends", "a cycle"),
     ('[robot]\nname = "x"\nextends = "a.toml"\n', "extends", "a cycle"),
     ('[robot]\nname = "x"\nextends = "base.toml"\n[[joint]]\nname = "j"\na = 0\nalpha = 0\nd = 0\n',
@@ -417,3 +417,79 @@ def test_random_mutations_give_only_description_errors(data: st.DataObject) -> N
     except Pa10ctlError as exc:  # pragma: no cover - reported with the text that caused it
         pytest.fail(f"{type(exc).__name__} after a successful parse: {exc}\n{text}")
     assert robot.nq == robot.nv
+
+
+# -- the fuzz campaign's remaining kinds (issue 12): each message names the file and the place ---
+def _ux150_with(pattern: str, replacement: str, count: int = 1) -> str:
+    import re
+
+    text = (ROBOTS_DIR / "ux150.toml").read_text(encoding="utf-8")
+    new, n = re.subn(pattern, replacement, text, count=count, flags=re.MULTILINE)
+    assert n == count
+    return new
+
+
+_FUZZ_KINDS = {  # kind: (description text, the message after "case.toml: ")
+    "empty robot name": (_ux150_with(r'^name = "ux150"', 'name = ""'),
+                         "robot, field 'name': expected a non-empty string, got ''"),
+    "empty joint name": (_ux150_with(r'^name = "JT2"', 'name = ""'),
+                         "joint #2, field 'name': expected a non-empty string, got ''"),
+    "extends cycle": ('[robot]\nname = "loop"\nextends = "case.toml"\n',
+                      "robot, field 'extends': 'case.toml' extends this description again (a "
+                      "cycle); expected a chain of descriptions that ends in one with [[joint]] "
+                      "rows"),
+    "1.2.3": (_ux150_with(r"^(mass\s*=\s*)[-\d.eE+]+", r"\g<1>1.2.3"),
+              "not valid TOML: Expected newline or end of document after a statement (at line "),
+    "1e400": (_ux150_with(r"^(mass\s*=\s*)[-\d.eE+]+", r"\g<1>1e400"),
+              "joint 'JT1'.link, field 'mass': expected a finite number of sane size, got inf"),
+    "1e400 in a list": (_ux150_with(r"^(com\s*=\s*)\[[-\d.eE+]+", r"\g<1>[1e400"),
+                        "joint 'JT1'.link, field 'com': entry 0: expected a finite number of "
+                        "sane size, got inf"),
+    "lower > upper": (_ux150_with(r"^(lower\s*=\s*)[-\d.eE+]+", r"\g<1>1000.0"),
+                      "joint 'JT1', field 'lower': lower = 1000.0 is greater than upper = "
+                      "160.0; expected lower <= upper"),
+    "ESC in a name": (_ux150_with(r'^name = "JT3"', r'name = "JT3\\u001b[31m"'),
+                      "joint #5, field 'name': 'JT3\\x1b[31m': character 4 is U+001B (a "
+                      "control, format or non-character code point); expected printable "
+                      "characters"),
+    "non-PSD inertia": (_ux150_with(r"^(inertia\s*=\s*)\[[^\]]*\]",
+                                    r"\g<1>[1.0, 1.0, 1.0, 5.0, 0, 0]"),
+                        "joint 'JT1', field 'link.inertia': inertia tensor is not positive "
+                        "semi-definite (eigenvalues -4, 1, 6); expected all >= 0"),
+    "dropped line": (_ux150_with(r'^dh = "\w+"\n', ""),
+                     "robot, field 'dh': missing (a string is required)"),
+    "extends a FIFO": ('[robot]\nname = "x"\nextends = "fifo"\n',
+                       "robot, field 'extends': 'fifo' ({folder}/fifo): cannot be read: a FIFO, "
+                       "device or socket; expected a regular file"),
+    "extends a folder": ('[robot]\nname = "x"\nextends = "."\n',
+                         "robot, field 'extends': '.' ({folder}): cannot be read: a folder; "
+                         "expected a regular file"),
+    "extends a missing file": ('[robot]\nname = "x"\nextends = "gone.toml"\n',
+                               "robot, field 'extends': 'gone.toml' ({folder}/gone.toml): "
+                               "file not found"),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(_FUZZ_KINDS))
+def test_fuzz_error_kinds_name_the_file_and_the_place(tmp_path: Path, kind: str) -> None:
+    """The kinds the long fuzz campaign listed: the message names the file and the table, key
+    or line, and the fuzz classifies it as a located error."""
+    import os
+
+    from pa10ctl.tools.fuzz import _located
+
+    text, message = _FUZZ_KINDS[kind]
+    os.mkfifo(tmp_path / "fifo")  # no writer: a reader that blocked would hang here
+    path = tmp_path / "case.toml"
+    path.write_text(text, encoding="utf-8")
+    with warnings.catch_warnings(), pytest.raises(DescriptionError) as info:
+        warnings.simplefilter("ignore", Pa10ctlWarning)
+        load_description(path)
+    expected = f"{path}: " + message.format(folder=tmp_path.resolve())
+    assert str(info.value).startswith(expected)
+    assert _located(info.value)
+
+
+def test_a_byte_order_mark_is_skipped() -> None:
+    text = (ROBOTS_DIR / "ux150.toml").read_text(encoding="utf-8")
+    assert parse_description("\ufeff" + text) == parse_description(text)

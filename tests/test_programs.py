@@ -275,3 +275,149 @@ def test_ten_thousand_steps_convert_in_one_vectorised_call(tmp_path: Path, rng, 
                                  report_path=tmp_path / f"{mode}.md")
         assert (tmp_path / f"{mode}_deviation.png").stat().st_size > 0
         assert len((tmp_path / f"{mode}.csv").read_text(encoding="utf-8").splitlines()) == 10001
+
+
+# -- streaming (issue 12: 1 000 000 steps in bounded memory) -------------------------------------
+def _flagged_program(rng: np.random.Generator, n: int) -> np.ndarray:
+    """A PG_0-like program with steps beyond the UX150's reach (from a BX100L) and outside
+    the JT1 limits."""
+    q = _program_like_pg0(rng, n)
+    q[3::11] = np.array([0.0, 80.0, 30.0, 0.0, -30.0, 0.0]) * DEG
+    q[5::17, 0] = 170.0 * DEG
+    return q
+
+
+@pytest.mark.parametrize(("source", "target", "mode", "flags"), [
+    ("ux150", "bx100l", "thesis", {"joint-limit JT1", "joint-limit JT2"}),
+    ("bx100l", "ux150", "exact", {"joint-limit JT1", "unreachable"})])
+def test_streamed_conversion_equals_the_one_shot_conversion(  # type: ignore[no-untyped-def]
+        tmp_path: Path, source: str, target: str, mode: str, flags: set[str], rng,
+        load_robot) -> None:
+    """Chunks of 4 steps (10 chunks, the last one short) give the one-shot CSV byte for byte,
+    the same report text and plot, and the same summary; unreachable and flagged steps too."""
+    ra, rb = load_robot(source), load_robot(target)
+    src = tmp_path / "prog.csv"
+    programs.write_program(src, range(10, 380, 10), _flagged_program(rng, 37))
+    one = programs.replace_program(src, tmp_path / "one.csv", ra, rb, mode,  # type: ignore[arg-type]
+                                   report_path=tmp_path / "one.md")
+    seen: list[int] = []
+    streamed = programs.stream_program(src, tmp_path / "two.csv", ra, rb, mode,  # type: ignore[arg-type]
+                                       tmp_path / "two.md", chunk_rows=4, progress=seen.append)
+    assert streamed.chunks == 10 and seen == [4, 8, 12, 16, 20, 24, 28, 32, 36, 37]
+    assert streamed.summary == one.summary
+    s = one.summary
+    assert s.steps == 37 and 0 < s.ok < 37
+    assert flags <= {line.split(": ")[1].split(" (")[0] for line in s.flagged}
+    assert (tmp_path / "two.csv").read_bytes() == (tmp_path / "one.csv").read_bytes()
+    report = (tmp_path / "two.md").read_text(encoding="utf-8")
+    assert report == (tmp_path / "one.md").read_text(encoding="utf-8").replace("one_", "two_")
+    assert "| position error [mm] |" in report
+    assert (tmp_path / "two_deviation.png").stat().st_size > 10_000
+    assert streamed.written == (tmp_path / "two.csv", tmp_path / "two_deviation.png",
+                                tmp_path / "two.md")
+
+
+def test_iter_program_chunks_are_the_program(tmp_path: Path, rng: np.random.Generator,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    """Comments, blank lines, CRLF and bare-CR line ends, and blocks of 64 bytes that cut lines
+    anywhere: the chunks put together are what read_program reads."""
+    from pa10ctl.replacement import program_csv
+
+    lines = ["# taught 2026", "j6,j5,j4,j3,j2,j1,step", ""]
+    q = rng.uniform(-90, 90, (50, 6))
+    lines += [",".join(f"{v:.6f}" for v in row[::-1]) + f",{i + 1}" for i, row in enumerate(q)]
+    lines.insert(20, "   # a comment in the middle")
+    for ending in ("\n", "\r\n", "\r"):
+        src = tmp_path / "prog.csv"
+        src.write_bytes(ending.join(lines).encode() + ending.encode())
+        whole = programs.read_program(src)
+        monkeypatch.setattr(program_csv, "_BLOCK_BYTES", 64)
+        for chunk_rows in (1, 7, 50, 1000):
+            chunks = list(programs.iter_program(src, chunk_rows))
+            assert [len(c) for c in chunks][:-1] == [chunk_rows] * (len(chunks) - 1)
+            np.testing.assert_array_equal(np.concatenate([c.steps for c in chunks]), whole.steps)
+            np.testing.assert_array_equal(np.concatenate([c.q for c in chunks]), whole.q)
+        monkeypatch.undo()
+
+
+_BAD_LATER = {  # (what, line edit) on line 12 of a 20-step program: the third chunk of 5 steps
+    "cell": lambda ln: ln.replace(",", ",abc,", 1).replace(",abc,", ",", 1).rsplit(",", 1)[0]
+    + ",1,5",
+    "repeated step": lambda ln: "10," + ln.split(",", 1)[1],
+    "non-UTF-8": lambda ln: ln[:-2] + "\udcb0",
+    "angle": lambda ln: ln.rsplit(",", 1)[0] + ",1e300",
+}
+
+
+@pytest.mark.parametrize("what", sorted(_BAD_LATER))
+def test_a_bad_line_in_the_third_chunk_is_the_same_error_and_writes_nothing(
+        tmp_path: Path, what: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    from pa10ctl.replacement import program_csv
+
+    rows = [f"{i},10.5,-20.25,-30,{i % 7}.5,-40,50" for i in range(1, 21)]
+    rows[10] = _BAD_LATER[what](rows[10])  # line 12 of the file (the header is line 1)
+    src = tmp_path / "prog.csv"
+    src.write_bytes((HEADER + "\n".join(rows) + "\n").encode("utf-8", "surrogateescape"))
+    with pytest.raises(ProgramError) as one_shot:
+        programs.read_program(src)
+    assert one_shot.value.line == 12
+    monkeypatch.setattr(program_csv, "_BLOCK_BYTES", 100)  # the bad line in a later block
+    with pytest.raises(ProgramError) as streamed:
+        programs.stream_program(src, tmp_path / "out.csv", report_path=tmp_path / "out.md",
+                                chunk_rows=5)
+    assert str(streamed.value) == str(one_shot.value)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["prog.csv"]
+    assert main(["replace", str(src), "-o", str(tmp_path / "cli.csv")]) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["prog.csv"]
+
+
+def test_sigterm_during_a_streamed_conversion_leaves_no_file(tmp_path: Path) -> None:
+    import os
+    import signal
+
+    from pa10ctl.support.files import Terminated
+
+    src = tmp_path / "prog.csv"
+    (tmp_path / "out.csv").write_text("the old output\n")
+    src.write_text(HEADER + "".join(f"{i},50,-30,-40,1,-40,-50\n" for i in range(1, 31)))
+
+    def terminate(done: int) -> None:
+        if done == 20:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    with pytest.raises(Terminated):
+        programs.stream_program(src, tmp_path / "out.csv", report_path=tmp_path / "out.md",
+                                chunk_rows=10, progress=terminate)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.csv", "prog.csv"]
+    assert (tmp_path / "out.csv").read_text() == "the old output\n"
+
+
+def test_streamed_conversion_memory_does_not_grow_with_the_program(  # type: ignore[no-untyped-def]
+        tmp_path: Path, load_robot, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The peak Python memory (tracemalloc) of converting N and 4N steps in chunks of 200
+    steps read in blocks of 16 KiB (the defaults are 10 000 and 1 MiB, for speed) is about the
+    same, while the one-shot conversion's grows with N."""
+    import tracemalloc
+
+    from pa10ctl.replacement import program_csv
+
+    monkeypatch.setattr(program_csv, "_BLOCK_BYTES", 16 * 1024)
+    ra, rb = load_robot("ux150"), load_robot("bx100l")
+    rng = np.random.default_rng(3)
+    peaks = {}
+    for n in (1500, 6000):
+        src = tmp_path / f"p{n}.csv"
+        programs.write_program(src, range(1, n + 1), _program_like_pg0(rng, n))
+        for how in ("streamed", "one-shot"):
+            tracemalloc.start()
+            if how == "streamed":
+                programs.stream_program(src, tmp_path / "s.csv", ra, rb, "thesis",
+                                        tmp_path / "s.md", plot=False, chunk_rows=200)
+            else:
+                programs.replace_program(src, tmp_path / "o.csv", ra, rb, "thesis",
+                                         tmp_path / "o.md", plot=False)
+            peaks[how, n] = tracemalloc.get_traced_memory()[1]
+            tracemalloc.stop()
+    assert peaks["streamed", 6000] < 1.2 * peaks["streamed", 1500]
+    assert peaks["one-shot", 6000] > 3.0 * peaks["one-shot", 1500]
+    assert peaks["streamed", 6000] < 0.25 * peaks["one-shot", 6000]

@@ -336,10 +336,14 @@ def load_description(path: str | Path) -> RobotDescription:
     try:
         text = read_text_input(p, "description", max_bytes=MAX_MODEL_FILE_BYTES)
     except InputFileError as exc:
-        reason = "file not found" if exc.reason == "file not found" else \
-            f"cannot be read: {exc.reason}; expected {exc.expected}"
-        raise DescriptionError(str(p), None, None, reason) from None
+        raise DescriptionError(str(p), None, None, _unreadable(exc)) from None
     return parse_description(text, file=str(p), base_dir=p.parent)
+
+
+def _unreadable(exc: InputFileError) -> str:
+    """Why a description file could not be read, and what was expected."""
+    return "file not found" if exc.reason == "file not found" else \
+        f"cannot be read: {exc.reason}; expected {exc.expected}"
 
 
 def parse_description(
@@ -366,8 +370,9 @@ def parse_description(
     try:
         return _Parser(file, base_dir).parse(raw)
     except RecursionError:  # a deep value inside an otherwise valid table
-        raise DescriptionError(file, None, None, "values nested too deeply; expected numbers, "
-                               "strings and lists of numbers") from None
+        raise DescriptionError(file, None, None, f"line {_deepest_line(text)}: values nested "
+                               "too deeply; expected numbers, strings and lists of numbers"
+                               ) from None
 
 
 def _listing(names: list[str], most: int = 20) -> str:
@@ -406,13 +411,18 @@ class _Parser:
             if required:
                 raise self.error(element, key, "missing (a number is required)")
             return default
-        value = table[key]
+        return self.finite(table[key], element, key)
+
+    def finite(self, value: Any, element: str, key: str, entry: int | None = None) -> float:
+        """``value`` as a finite float of sane size (|x| <= 1e12), or an error naming the key
+        (and the list entry)."""
+        where = "" if entry is None else f"entry {entry}: "
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(element, key, f"expected a number, got {short_repr(value)}")
+            raise self.error(element, key, f"{where}expected a number, got {short_repr(value)}")
         x = _as_float(value)
         if not math.isfinite(x) or abs(x) > 1e12:
-            raise self.error(element, key,
-                             f"expected a finite number of sane size, got {short_repr(value)}")
+            raise self.error(element, key, f"{where}expected a finite number of sane size, "
+                             f"got {short_repr(value)}")
         return x
 
     def vector(self, table: dict[str, Any], key: str, element: str, n: int,
@@ -425,16 +435,7 @@ class _Parser:
         if not isinstance(value, list) or len(value) != n:
             raise self.error(element, key,
                              f"expected a list of {n} numbers, got {short_repr(value)}")
-        out = []
-        for i, v in enumerate(value):
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise self.error(element, key, f"entry {i} must be a number, got {short_repr(v)}")
-            x = _as_float(v)
-            if not math.isfinite(x) or abs(x) > 1e12:
-                raise self.error(element, key,
-                                 f"entry {i} must be finite and of sane size, got {short_repr(v)}")
-            out.append(x)
-        return tuple(out)
+        return tuple(self.finite(v, element, key, i) for i, v in enumerate(value))
 
     def string(self, table: dict[str, Any], key: str, element: str, default: str | None = None,
                text: bool = False) -> str:
@@ -542,9 +543,14 @@ class _Parser:
             raise self.error("robot", "extends",
                              f"'{target}' extends this description again (a cycle); expected a "
                              "chain of descriptions that ends in one with [[joint]] rows")
+        try:  # read here, so that an unreadable target is named as this file's `extends`
+            text = read_text_input(target_path, "description", max_bytes=MAX_MODEL_FILE_BYTES)
+        except InputFileError as exc:
+            raise self.error("robot", "extends", f"'{target}' ({target_path}): "
+                             f"{_unreadable(exc)}") from None
         _EXTENDING.chain = [*chain, target_path]
         try:
-            parent = load_description(target_path)
+            parent = parse_description(text, file=str(target_path), base_dir=target_path.parent)
         finally:
             _EXTENDING.chain = chain
         angles = self.string(robot, "angles", "robot", default="deg")

@@ -128,8 +128,11 @@ def read_input(path: str | os.PathLike[str], argument: str = "input", *,
         InputFileError: ``path`` is missing, not a regular file, unreadable or too large.
     """
     with open_input(path, argument, max_bytes=max_bytes) as f:
-        try:
-            data = f.read(max_bytes + 1)
+        try:  # read(max_bytes + 1) would allocate max_bytes whatever the file's size
+            size = os.fstat(f.fileno()).st_size
+            data = f.read(size + 1)
+            if len(data) > size:  # grew meanwhile
+                data += f.read(max_bytes + 1 - len(data))
         except OSError as exc:
             raise InputFileError(argument, str(path), f"cannot be read ({exc.strerror})",
                                  "a readable file") from None
