@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pa10ctl.replacement.conversion import POSE_NAMES, Conversion, pose_mm_deg
-from pa10ctl.support.arrays import DEG
+from pa10ctl.support.arrays import DEG, Array
 from pa10ctl.support.text import csv_line, markdown_text
 
 __all__ = ["ConversionStats", "ConversionSummary", "conversion_csv", "csv_header", "csv_rows",
@@ -136,8 +136,17 @@ def summarize(conv: Conversion) -> ConversionSummary:
     return stats.summary()
 
 
-def _cell(v: float) -> str:
-    return "" if not np.isfinite(v) else f"{v:.12g}"
+_NON_FINITE = frozenset(("nan", "inf", "-inf"))  # cells written empty by csv_rows
+
+
+def _formatted(data: Array, cell: str, sep: str) -> list[str]:
+    """The rows of ``data`` formatted with ``cell`` joined by ``sep``: one ``%`` over the whole
+    array (a fifth of the time of a ``%`` per row)."""
+    n, m = data.shape
+    if n == 0:
+        return []
+    text = ((sep.join([cell] * m) + "\n") * n) % tuple(data.ravel().tolist())
+    return text[:-1].split("\n")
 
 
 def csv_header(conv: Conversion) -> str:
@@ -153,14 +162,12 @@ def csv_rows(conv: Conversion) -> str:
     """The step lines of :func:`conversion_csv` (of a chunk of the program, or all of it)."""
     data = np.concatenate([conv.q_target / DEG, pose_mm_deg(conv.pose_source),
                            pose_mm_deg(conv.pose_target), pose_mm_deg(conv.deviation)], 1)
-    fmt = ",".join(["%.12g"] * data.shape[1])
-    finite = np.isfinite(data).all(1)
-    lines = []
-    for s, row, st, fin in zip(conv.steps.tolist(), data.tolist(), conv.status, finite.tolist(),
-                               strict=True):
-        cells = fmt % tuple(row) if fin else ",".join(_cell(v) for v in row)
-        lines.append(f"{s},{cells},{csv_line([st])}\n")
-    return "".join(lines)
+    rows = _formatted(data, "%.12g", ",")
+    for i in np.flatnonzero(~np.isfinite(data).all(1)).tolist():  # NaN cells are left empty
+        rows[i] = ",".join("" if c in _NON_FINITE else c for c in rows[i].split(","))
+    status = {st: csv_line([st]) for st in set(conv.status)}
+    return "".join(f"{s},{cells},{status[st]}\n" for s, cells, st in
+                   zip(conv.steps.tolist(), rows, conv.status, strict=True))
 
 
 def conversion_csv(conv: Conversion) -> str:
@@ -173,14 +180,12 @@ def conversion_csv(conv: Conversion) -> str:
 def report_rows(conv: Conversion) -> str:
     """The per-step rows of the report's table (of a chunk of the program, or all of it)."""
     dev = pose_mm_deg(conv.deviation)
-    ok = np.isfinite(dev[:, 0])
-    fmt = " | ".join(["%.6g"] * 6)
-    lines = []
-    for s, row, st, fin in zip(conv.steps.tolist(), dev.tolist(), conv.status, ok.tolist(),
-                               strict=True):
-        cells = fmt % tuple(row) if fin else " | ".join(["-"] * 6)
-        lines.append(f"| {s} | {cells} | {markdown_text(st)} |\n")
-    return "".join(lines)
+    rows = _formatted(dev, "%.6g", " | ")
+    for i in np.flatnonzero(~np.isfinite(dev[:, 0])).tolist():
+        rows[i] = " | ".join(["-"] * 6)
+    status = {st: markdown_text(st) for st in set(conv.status)}
+    return "".join(f"| {s} | {cells} | {status[st]} |\n" for s, cells, st in
+                   zip(conv.steps.tolist(), rows, conv.status, strict=True))
 
 
 def deviation_report(conv: Conversion, title: str | None = None) -> str:
