@@ -694,12 +694,14 @@ def cmd_fuzz(args: argparse.Namespace) -> int:
 
     from pa10ctl.tools.fuzz import run_from_args
 
-    total = None if args.minutes is None else round(60.0 * args.minutes)
+    bar = _bar(args, 100, "fuzz", "%")  # cases out of --inputs, or time out of --minutes
     report = io.StringIO()  # printed after the bar is gone
     try:
-        with _Ticker(_bar(args, total, "fuzz", "s")), contextlib.redirect_stdout(report):
-            status = run_from_args(args)
+        with contextlib.redirect_stdout(report):
+            status = run_from_args(args, _fraction_progress(bar))
     finally:
+        if bar is not None:
+            bar.close()
         sys.stdout.write(report.getvalue())
     return status
 

@@ -630,3 +630,28 @@ def test_simulation_and_conversion_are_bit_identical(load_robot: Any) -> None:
         np.testing.assert_array_equal(a.q_target, b.q_target)
         np.testing.assert_array_equal(a.deviation, b.deviation)
         assert a.status == b.status
+
+
+def test_fuzz_reports_its_progress_without_a_terminal() -> None:
+    """The progress callback gets the fraction done after each case: cases out of ``inputs``,
+    or time out of ``minutes``, rising to 1 when the campaign ends."""
+    from pa10ctl.tools import fuzz
+
+    seen: list[float] = []
+    report = run_fuzz(inputs=6, seed=1, progress=seen.append)
+    assert report.inputs == 6 and seen == pytest.approx([1 / 6, 2 / 6, 3 / 6, 4 / 6, 5 / 6, 1])
+    seen.clear()
+    report = run_fuzz(minutes=0.02, seed=1, progress=seen.append)
+    assert len(seen) == report.inputs > 1 and seen == sorted(seen)
+    assert 0.0 < seen[0] < 0.5 and seen[-1] > 0.99
+    assert fuzz._fraction_done(3, 6, 20.0, 0.5) == pytest.approx(2 / 3)  # the larger part
+    assert fuzz._fraction_done(3, 6, 0.0, None) == 0.5
+    assert fuzz._fraction_done(9, None, 45.0, 0.5) == 1.0
+
+
+def test_fuzz_command_draws_no_bar_off_a_terminal(capsys: pytest.CaptureFixture[str]) -> None:
+    from pa10ctl.cli import main
+
+    assert main(["fuzz", "--inputs", "3", "--seed", "2"]) == 0
+    out, err = capsys.readouterr()
+    assert '"inputs": 3' in out and err == ""

@@ -9,8 +9,8 @@ point a user would call:
 * ``toml``: :func:`pa10ctl.description.urdf.write_urdf` (description -> URDF file), then
   :func:`pa10ctl.load` and the mass matrix at the neutral configuration;
 * ``urdf``: :func:`pa10ctl.load` on the file, then the mass matrix;
-* ``csv``: :func:`~pa10ctl.replacement.pipeline.replace_program`
-  (UX150 -> BX100L, CSV and report files).
+* ``csv``: :func:`~pa10ctl.replacement.pipeline.stream_program`, what ``pa10ctl replace``
+  runs (UX150 -> BX100L, CSV and report files, in chunks of 3 to 10 000 steps).
 
 Each case ends in one outcome:
 
@@ -43,7 +43,9 @@ counts per target and outcome as JSON and exits with status 1 if any failure occ
 from __future__ import annotations
 
 import argparse
+import csv
 import json
+import math
 import os
 import random
 import re
@@ -555,16 +557,15 @@ class _Runner:
         from pa10ctl import dynamics
         from pa10ctl.description.urdf import write_urdf
         from pa10ctl.model import load
-        from pa10ctl.replacement import Mode, replace_program
+        from pa10ctl.replacement import Mode, stream_program
 
         if target == "csv":
             mode: Mode = rnd.choice(("thesis", "exact"))
-            conv = replace_program(path, path.with_name("out.csv"), self.ux, self.bx, mode,
-                                   report_path=path.with_name("out.md"), plot=False,
-                                   check_limits=False).conversion
-            ok = conv.reachable
-            arrays = (conv.q_target[ok], conv.pose_target[ok], conv.deviation[ok])
-            if not all(np.all(np.isfinite(a)) for a in arrays):
+            out = path.with_name("out.csv")
+            s = stream_program(path, out, self.ux, self.bx, mode,
+                               report_path=path.with_name("out.md"), plot=False,
+                               chunk_rows=rnd.choice((3, 7, 10_000)), check_limits=False).summary
+            if not _reachable_steps_finite(out, s.steps):
                 return "non-finite conversion of a reachable step"
             return ""
         if target == "toml":
@@ -574,6 +575,16 @@ class _Runner:
         if not np.all(np.isfinite(M)):
             return "non-finite mass matrix at the neutral configuration"
         return ""
+
+
+def _reachable_steps_finite(csv_path: Path, steps: int) -> bool:
+    """The converted CSV has one row per step and every cell of a reachable step is a finite
+    number (an unreachable step has only its source pose)."""
+    with open(csv_path, newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))[1:]
+    return len(rows) == steps and all(
+        "unreachable" in r[-1] or all(c and math.isfinite(float(c)) for c in r[1:-1])
+        for r in rows)
 
 
 def run_case(runner: _Runner, target: str, base: str, data: bytes, mutations: Sequence[str],
@@ -656,7 +667,8 @@ class FuzzReport:
 
 def run_fuzz(inputs: int | None = None, minutes: float | None = None, seed: int = 0,
              targets: Sequence[str] = TARGETS, time_limit: float = 1.0, keep: int = 50,
-             folder: str | Path | None = None) -> FuzzReport:
+             folder: str | Path | None = None,
+             progress: Callable[[float], None] | None = None) -> FuzzReport:
     """Run a fuzz campaign of ``inputs`` cases, or for ``minutes``, cycling over ``targets``.
 
     Args:
@@ -667,6 +679,9 @@ def run_fuzz(inputs: int | None = None, minutes: float | None = None, seed: int 
         time_limit: a case taking longer counts as ``slow`` [s].
         keep: failing cases kept in the report.
         folder: scratch folder (default: a temporary folder, removed afterwards).
+        progress: called after each case with the fraction of the campaign done, from 0 to 1:
+            cases run out of ``inputs``, or time spent out of ``minutes`` (the larger of the
+            two when both are given).
 
     Raises:
         InputError: unknown target, or neither a positive ``inputs`` nor ``minutes``.
@@ -681,7 +696,8 @@ def run_fuzz(inputs: int | None = None, minutes: float | None = None, seed: int 
     if (inputs is not None and inputs < 1) or (minutes is not None and not minutes > 0):
         raise InputError("inputs, minutes", "a positive number of inputs or minutes",
                          f"{inputs}, {minutes}")
-    deadline = None if minutes is None else time.monotonic() + 60.0 * minutes
+    t0 = time.monotonic()
+    deadline = None if minutes is None else t0 + 60.0 * minutes
     rnd = random.Random(seed)
     bases = base_inputs(seed)
     report = FuzzReport(seed, counts={t: dict.fromkeys(OUTCOMES, 0) for t in targets},
@@ -704,9 +720,20 @@ def run_fuzz(inputs: int | None = None, minutes: float | None = None, seed: int 
             if case.outcome == "typed_error" and target not in report.examples:
                 report.examples[target] = case.message
             k += 1
+            if progress is not None:
+                progress(_fraction_done(k, inputs, time.monotonic() - t0, minutes))
         report.inputs = k
     report.seconds = time.perf_counter() - start
     return report
+
+
+def _fraction_done(cases: int, inputs: int | None, seconds: float, minutes: float | None
+                   ) -> float:
+    """How much of a campaign of ``inputs`` cases or ``minutes`` is done, from 0 to 1."""
+    parts = [] if inputs is None else [cases / inputs]
+    if minutes is not None:
+        parts.append(seconds / (60.0 * minutes))
+    return min(1.0, max(parts))
 
 
 # -- command line ------------------------------------------------------------------------------
@@ -731,10 +758,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="a case slower than this is a failure [s] (default 1)")
 
 
-def run_from_args(args: argparse.Namespace) -> int:
-    """Run a campaign from parsed arguments, print the JSON report; 0 when nothing failed."""
+def run_from_args(args: argparse.Namespace, progress: Callable[[float], None] | None = None
+                  ) -> int:
+    """Run a campaign from parsed arguments, print the JSON report; 0 when nothing failed
+    (``progress`` as for :func:`run_fuzz`)."""
     targets = tuple(t.strip() for t in args.targets.split(",") if t.strip())
-    report = run_fuzz(args.inputs, args.minutes, args.seed, targets, args.time_limit)
+    report = run_fuzz(args.inputs, args.minutes, args.seed, targets, args.time_limit,
+                      progress=progress)
     print(json.dumps(report.to_dict(), indent=2))
     return 1 if report.failed else 0
 
