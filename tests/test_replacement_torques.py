@@ -325,3 +325,16 @@ def test_a_payload_given_in_a_tool_frame_is_moved_to_the_flange() -> None:
     moved = replacement_torques(PG0, PAYLOAD, robot("ux150"), robot("bx100l"), mode="exact",
                                 samples_per_step=4)
     assert np.abs(moved.source.tau - with_tool.source.tau).max() > 10.0
+
+
+def test_a_program_beyond_the_sample_limit_is_refused_before_any_work(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Every sample of both robots is held in memory: (N - 1) x samples + 1 beyond
+    MAX_TORQUE_SAMPLES is refused with the numbers (here 6 steps x 50 samples > 200)."""
+    from pa10ctl.replacement import torques
+
+    conv = convert(read_program(PG0), robot("ux150"), robot("bx100l"))
+    monkeypatch.setattr(torques, "MAX_TORQUE_SAMPLES", 200)
+    with pytest.raises(InputError, match=r"at most 200 samples .* received 301 samples"):
+        torques.compare_torques(conv)
+    monkeypatch.setattr(torques, "MAX_TORQUE_SAMPLES", 301)
+    assert len(torques.compare_torques(conv).t) == 301

@@ -60,6 +60,7 @@ from pa10ctl.support.text import markdown_text
 from pa10ctl.trajectory import JointPolynomial, JointReference, JointViaPoints
 
 __all__ = [
+    "MAX_TORQUE_SAMPLES",
     "Profile",
     "RobotMotion",
     "TorqueComparison",
@@ -196,6 +197,12 @@ def _gravity(value: Sequence[float]) -> Array:
 
 
 # -- motion ----------------------------------------------------------------------------------------
+MAX_TORQUE_SAMPLES = 1_000_000
+"""Most samples a torque comparison plays (``(steps - 1) * samples_per_step + 1``: 20 000
+steps at the default 50 samples per step). Every sample of both robots is held in memory, so
+longer programs are refused before anything is computed."""
+
+
 def _times(n_steps: int, step_time: float, samples: int) -> tuple[Array, np.ndarray]:
     """Sample times [s] and the sample index of each step."""
     local = np.linspace(0.0, step_time, samples + 1)[:-1]
@@ -361,7 +368,8 @@ def compare_torques(
             turns gravity into the target's base frame.
 
     Raises:
-        InputError: a bad step time, sample count, profile, payload frame or transform.
+        InputError: a bad step time, sample count, profile, payload frame or transform, or more
+            than :data:`MAX_TORQUE_SAMPLES` samples.
     """
     if profile not in _PROFILES:
         raise InputError("profile", "'stop' or 'via'", repr(profile))
@@ -373,6 +381,11 @@ def compare_torques(
     if len(conversion.steps) < 2:
         raise InputError("program", "at least 2 steps to move through",
                          f"{len(conversion.steps)} step")
+    samples = (len(conversion.steps) - 1) * int(samples_per_step) + 1
+    if samples > MAX_TORQUE_SAMPLES:
+        raise InputError("program, samples_per_step", f"at most {MAX_TORQUE_SAMPLES} samples "
+                         "in all ((steps - 1) x samples per step + 1; every sample of both "
+                         "robots is held in memory)", f"{samples} samples")
     ra = as_robot(source if source is not None else conversion.source_robot or conversion.source)
     rb = as_robot(target if target is not None else conversion.target_robot or conversion.target)
     payload = payload if payload is not None else Payload(0.0)
