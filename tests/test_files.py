@@ -191,3 +191,41 @@ def test_a_killed_writer_leaves_no_visible_folder(tmp_path: Path, sig: int) -> N
         with output_folder(tmp_path / "other") as scratch:
             (scratch / "x").write_text("x")
         assert sorted(p.name for p in tmp_path.iterdir()) == ["other"]  # ...gone on the next run
+
+
+# -- staged outputs, written piece by piece -------------------------------------------------------
+def test_staged_outputs_appear_complete_or_not_at_all(tmp_path: Path) -> None:
+    from pa10ctl.support.files import staged_outputs
+
+    a, b = tmp_path / "a.csv", tmp_path / "b.md"
+    a.write_text("old a")
+    with pytest.raises(RuntimeError), staged_outputs([a, b]) as (fa, fb):
+        fa.write(b"new ")
+        fb.write(b"half")
+        assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith(".")) == \
+            ["a.csv"]  # the pieces go to hidden temporary files
+        raise RuntimeError("a bad line in the third chunk")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.csv"]
+    assert a.read_text() == "old a"
+    with staged_outputs([a, b]) as (fa, fb):
+        for piece in (b"new ", b"a"):
+            fa.write(piece)
+        fb.write(b"b")
+    assert a.read_text() == "new a" and b.read_text() == "b"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.csv", "b.md"]
+
+
+def test_staged_outputs_remove_the_temporaries_of_killed_runs(tmp_path: Path) -> None:
+    from pa10ctl.support.files import staged_outputs
+
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True).stdout.strip()
+    stale = tmp_path / f".out.csv.{dead}.abcd1234.tmp"        # its process has ended
+    alive = tmp_path / f".out.csv.{os.getpid()}.abcd1234.tmp"  # a running writer's
+    other = tmp_path / f".other.csv.{dead}.abcd1234.tmp"      # another output's
+    for p in (stale, alive, other):
+        p.write_text("partial")
+    with staged_outputs([tmp_path / "out.csv"]) as (f,):
+        f.write(b"x")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["out.csv", alive.name, other.name])

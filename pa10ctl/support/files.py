@@ -1,11 +1,14 @@
 """Files in and out: the one input reader and the one output writer of the toolbox.
 
 Inputs (descriptions, URDFs, programs, ``extends``) are read with :func:`read_input`: only a
-regular file is read, at most ``max_bytes`` of it, in one go. A FIFO, a device or a folder is
+regular file is read, at most ``max_bytes`` of it, in one go (:func:`open_input` makes the same
+checks for a reader that goes through a long file in pieces). A FIFO, a device or a folder is
 refused at once (a FIFO is opened non-blocking, so it cannot hang the reader).
 
-Outputs go through :func:`write_output` (one file) or :func:`output_folder` (several files that
-belong together):
+Outputs go through :func:`write_output` (one file), :func:`write_outputs` and
+:func:`staged_outputs` (several files at their own paths, all or none; the latter written piece
+by piece, for outputs too long to hold in memory) or :func:`output_folder` (several files that
+belong together in one folder):
 
 * a regular file is written atomically: the bytes go to a temporary file created exclusively,
   under an unpredictable name, in the target folder, and are renamed over the target, so a
