@@ -458,14 +458,17 @@ def cmd_replace(args: argparse.Namespace) -> int:
     if Path(args.program).suffix.lower() == ".as":
         return _replace_as(args, options)
     torque_options = _torque_options(args)
+    cmp, overlay = None, None
     if torque_options is None and args.html is None:  # chunk by chunk, in bounded memory
-        done: Any = stream_program(args.program, args.output, args.source, args.target,
-                                   args.mode, args.report, **options)
+        streamed = stream_program(args.program, args.output, args.source, args.target,
+                                  args.mode, args.report, **options)
+        s, written = streamed.summary, streamed.written
     else:  # the torques and the page need every step at once
         done = replace_program(args.program, args.output, args.source, args.target, args.mode,
                                args.report, torques=torque_options, html_path=args.html,
                                **options)
-    s, cmp = done.summary, getattr(done, "torques", None)
+        s, cmp, overlay, written = (done.summary, done.torques, done.overlay_max_deviation,
+                                    done.written)
     summary: dict[str, Any] = {"output": str(args.output), "report": args.report,
                                **asdict(s), "flagged": list(s.flagged)}
     if cmp is not None and torque_options is not None:
@@ -490,9 +493,9 @@ def cmd_replace(args: argparse.Namespace) -> int:
                   + ", ".join(f"{t(n)} {x:.4g}" for n, x in zip(m.joints, m.peak_tau, strict=True)))
         for line in cmp.flags:
             print(f"  {t(line)}")
-    if getattr(done, "overlay_max_deviation", None) is not None:
-        print(f"overlay: max TCP distance {done.overlay_max_deviation * 1000:.6g} mm")
-    print("wrote " + ", ".join(t(str(p)) for p in done.written))
+    if overlay is not None:
+        print(f"overlay: max TCP distance {overlay * 1000:.6g} mm")
+    print("wrote " + ", ".join(t(str(p)) for p in written))
     return 0
 
 
