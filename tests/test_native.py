@@ -54,7 +54,10 @@ def test_native_model_dynamics_equal_pinocchio(load_robot, name) -> None:
     for q, v, a in _random_states(robot, 20, seed=13):
         np.testing.assert_allclose(nm.rnea(q, v, a), pin.rnea(m, d, q, v, a), rtol=0, atol=1e-12)
         tau = pin.rnea(m, d, q, v, a)
-        np.testing.assert_allclose(nm.aba(q, v, tau), pin.aba(m, d, q, v, tau), rtol=0,
+        # the plant's ABA is Pinocchio's world-convention variant (faster); the local one
+        # differs from it by round-off (~1e-12 relative on the light wrist of pa10)
+        world = pin.aba(m, d, q, v, tau, pin.Convention.WORLD)
+        np.testing.assert_allclose(nm.aba(q, v, tau), world, rtol=0,
                                    atol=1e-12 * max(1.0, float(np.abs(a).max())))
         M = pin.crba(m, d, q)
         M = np.triu(M) + np.triu(M, 1).T

@@ -35,12 +35,17 @@ class _Stiff(Controller):
 
 def test_passive_energy_drift_is_small_and_fourth_order(load_robot) -> None:
     robot = load_robot("pa10")
-    drift = []
+    drift, early = [], []
     for dt in (1e-3, 5e-4):
         log = simulate(robot, None, 10.0, Q_FALL, dt=dt, control_dt=1e-3)
-        drift.append(np.max(np.abs(log.energy - log.energy[0])) / abs(log.energy[0]))
+        error = np.abs(log.energy - log.energy[0]) / abs(log.energy[0])
+        drift.append(error.max())
+        early.append(error[:2001].max())
     assert drift[0] < 1e-3
-    assert 10.0 < drift[0] / drift[1] < 32.0  # ~16 = 2^4 for RK4
+    # the order over the first 2 s: the fall is chaotic, and later on a rounding difference
+    # (Pinocchio's LOCAL against WORLD ABA: 8e-12 rad at 2 s, 0.06 rad at 5 s) takes the two
+    # step sizes onto different paths, whose largest errors are no longer comparable
+    assert 10.0 < early[0] / early[1] < 32.0  # ~16 = 2^4 for RK4 (15.3 here)
 
 
 @pytest.mark.parametrize("integrator", ["rk4", "euler"])
@@ -129,3 +134,24 @@ def test_force_sensor_fault_stops_the_run_before_the_torque(load_robot) -> None:
     exc = info.value
     assert exc.step == 4 and "force sensor" in exc.reason
     assert len(exc.log) == 4 and np.all(np.isfinite(exc.log.tau))
+
+
+@pytest.mark.parametrize("name", ["pa10", "pa10_7c", "ur5"])
+def test_tool_wrench_as_aba_external_force_equals_the_joint_torque_form(load_robot, name) -> None:
+    # the plant applies -h as ABA's external force on the tool's joint; thesis eq. 2.37 writes it
+    # as the joint torque -J^T h: both must give the same acceleration
+    from pa10ctl.simulation.loop import _Plant
+
+    robot = load_robot(name)
+    m, d = robot.model, robot.model.createData()
+    rng = np.random.default_rng(21)
+    h = np.array([2.0, -1.0, 5.0, 0.3, -0.2, 0.1])
+    plant = _Plant(robot, PrescribedForce(h, 0.0, 1e-9))
+    for _ in range(10):
+        q = pin.randomConfiguration(m, -np.ones(m.nq), np.ones(m.nq))
+        v, tau = rng.uniform(-1.0, 1.0, m.nv), rng.uniform(-20.0, 20.0, m.nv)
+        J = pin.computeFrameJacobian(m, d, q, robot.tool_frame_id, pin.LOCAL_WORLD_ALIGNED)
+        expected = pin.aba(m, d, q, v, tau - J.T @ h, pin.Convention.WORLD)
+        got = plant.acceleration(1.0, q, v, tau)
+        np.testing.assert_allclose(got, expected, rtol=0,
+                                   atol=1e-12 * max(1.0, float(np.abs(expected).max())))

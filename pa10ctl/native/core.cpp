@@ -81,8 +81,18 @@ using CRef = Eigen::Ref<const Vec>;
 const Vec& rnea(const Model& m, Data& d, const Vec& q, const Vec& v, const Vec& a) {
   return pinocchio::rnea(m, d, CRef(q), CRef(v), CRef(a));
 }
+// ABA in its world-frame variant: the same dynamics as Convention::LOCAL to ~1e-13 (relative),
+// ~20 % faster on the 6-DOF arm (3.7 against 4.5 us, measured in this binary); the Python
+// loop calls the same variant
 const Vec& aba(const Model& m, Data& d, const Vec& q, const Vec& v, const Vec& tau) {
-  return pinocchio::aba(m, d, CRef(q), CRef(v), CRef(tau), pinocchio::Convention::LOCAL);
+  return pinocchio::aba(m, d, CRef(q), CRef(v), CRef(tau), pinocchio::Convention::WORLD);
+}
+// fext[i]: the external wrench on joint i's body, in joint i's frame (std::allocator: the
+// library's instantiation)
+using Forces = std::vector<pinocchio::Force>;
+const Vec& aba(const Model& m, Data& d, const Vec& q, const Vec& v, const Vec& tau,
+               const Forces& fext) {
+  return pinocchio::aba(m, d, CRef(q), CRef(v), CRef(tau), fext, pinocchio::Convention::WORLD);
 }
 const Mat& crba_upper(const Model& m, Data& d, const Vec& q) {
   return pinocchio::crba(m, d, CRef(q), pinocchio::Convention::LOCAL);
@@ -99,11 +109,11 @@ void forward_kinematics(const Model& m, Data& d, const Vec& q, const Vec& v, con
 void forward_kinematics(const Model& m, Data& d, const Vec& q, const Vec& v) {
   pinocchio::forwardKinematics(m, d, CRef(q), CRef(v));
 }
+void forward_kinematics(const Model& m, Data& d, const Vec& q) {
+  pinocchio::forwardKinematics(m, d, CRef(q));
+}
 void frames_forward_kinematics(const Model& m, Data& d, const Vec& q) {
   pinocchio::framesForwardKinematics(m, d, CRef(q));
-}
-void joint_jacobians(const Model& m, Data& d, const Vec& q) {
-  pinocchio::computeJointJacobians(m, d, CRef(q));
 }
 double mechanical_energy(const Model& m, Data& d, const Vec& q, const Vec& v) {
   return pinocchio::computeMechanicalEnergy(m, d, CRef(q), CRef(v));
@@ -158,6 +168,9 @@ pinocchio::JointModel joint_model(const std::string& kind, const Vec3& axis) {
 struct NativeModel {
   Model model;
 
+  NativeModel(const NativeModel&) = delete;  // shared by pointer (ModelPtr), never copied
+  NativeModel& operator=(const NativeModel&) = delete;
+
   NativeModel(const std::vector<std::string>& kinds, const RowMat& axes,
               const std::vector<int>& parents, const RowMat& placements,
               const std::vector<std::string>& names, const RowMat& inertias,
@@ -201,6 +214,31 @@ Mat symmetric_from_upper(const M& upper) {
   Mat out = upper;
   out.template triangularView<Eigen::StrictlyLower>() = out.transpose();
   return out;
+}
+
+// x = A^{-1} b for a 6x6 A: LU with partial pivoting, the steps (and the operation order) of
+// Eigen's PartialPivLU and of LAPACK's getrf/getrs, on fixed-size storage: PartialPivLU<Mat6>
+// runs them on dynamic-size blocks, at ~0.7 us per task-space step.
+Vec6 solve6(Mat6 A, Vec6 b) {
+  for (int k = 0; k < 6; ++k) {
+    int p = k;  // pivot: the first largest |A(i, k)|, i >= k
+    for (int i = k + 1; i < 6; ++i)
+      if (std::abs(A(i, k)) > std::abs(A(p, k))) p = i;
+    if (p != k) {
+      A.row(k).swap(A.row(p));
+      std::swap(b[k], b[p]);
+    }
+    for (int i = k + 1; i < 6; ++i) {  // eliminate below the pivot, L y = P b on the way
+      const double l = A(i, k) / A(k, k);
+      for (int j = k + 1; j < 6; ++j) A(i, j) -= l * A(k, j);
+      b[i] -= l * b[k];
+    }
+  }
+  for (int j = 5; j >= 0; --j) {  // U x = y, column by column
+    b[j] /= A(j, j);
+    for (int i = 0; i < j; ++i) b[i] -= A(i, j) * b[j];
+  }
+  return b;
 }
 
 // ============================================================================================
@@ -381,6 +419,10 @@ struct Controller {
         reference_velocity(Vec3::Constant(std::numeric_limits<double>::quiet_NaN())),
         reference_q(Vec::Constant(nq, std::numeric_limits<double>::quiet_NaN())),
         reference_v(Vec::Constant(nv, std::numeric_limits<double>::quiet_NaN())) {}
+  // not copyable: a controller owns its Data (and the bindings then instantiate no copy of
+  // Pinocchio's Data, which spares the compiler the joint-variant copies)
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
   virtual ~Controller() = default;
   const Model& model() const { return robot->model; }
   virtual void reset(const Vec& q, const Vec& v) {}
@@ -397,20 +439,25 @@ struct Controller {
 
 // --- joint space ------------------------------------------------------------------------------
 
+// What the joint-space laws share: the reference, the tracking errors and two gains, set by
+// one constructor (each law below is then its compute() alone).
 struct JointSpaceController : Controller {
   JointReference trajectory;
+  Gain kp, kd;     // K_P [N m/rad] (Slotine-Li: Lambda [1/s]), K_D [N m s/rad]
   Vec a_d, e, de;  // reference acceleration, e = q_d - q, e' = qdot_d - qdot
+  Vec work;        // the law's joint-space vector (alpha, qdd_r), allocated once
 
-  JointSpaceController(ModelPtr r, JointReference traj)
-      : Controller(std::move(r), 0), trajectory(std::move(traj)), a_d(Vec::Zero(nv)),
-        e(Vec::Zero(nv)), de(Vec::Zero(nv)) {
+  JointSpaceController(ModelPtr r, JointReference traj, const Mat& kp_, const Mat& kd_)
+      : Controller(std::move(r), 0), trajectory(std::move(traj)), kp(kp_), kd(kd_),
+        a_d(Vec::Zero(nv)), e(Vec::Zero(nv)), de(Vec::Zero(nv)), work(Vec::Zero(nv)) {
     reference_q = Vec::Zero(nq);
     reference_v = Vec::Zero(nv);
     if (trajectory.kind == JointReference::Hold) reference_q = trajectory.q0;
   }
   void track(double t, const Vec& q, const Vec& v) {
     trajectory.evaluate(t, reference_q, reference_v, a_d);
-    e = difference(q, reference_q);
+    if (nq == nv) e = reference_q - q;
+    else pinocchio::difference(model(), q, reference_q, e);  // on the configuration manifold
     de = reference_v - v;
   }
 };
@@ -418,23 +465,19 @@ struct JointSpaceController : Controller {
 // Computed torque (thesis eqs. 4.3/4.4): u = B(q) alpha + n(q, qdot),
 // alpha = qdd_d + K_D e' + K_P e.
 struct JointInverseDynamics : JointSpaceController {
-  Gain kp, kd;
-  JointInverseDynamics(ModelPtr r, JointReference traj, const Mat& kp_, const Mat& kd_)
-      : JointSpaceController(std::move(r), std::move(traj)), kp(kp_), kd(kd_) {}
+  using JointSpaceController::JointSpaceController;
 
   void compute(double t, const Vec& q, const Vec& v, const Vec6& h, Vec& tau) override {
     track(t, q, v);
-    const Vec alpha = a_d + kp * e + kd * de;               // (4.4)
-    tau = rnea(model(), data, q, v, alpha);      // (4.3): B alpha + n, armature in B
+    work = a_d + kp * e + kd * de;           // alpha (4.4)
+    tau = rnea(model(), data, q, v, work);   // (4.3): B alpha + n, armature in B
   }
   void pinocchio_calls(const Vec& q, const Vec& v) override { rnea(model(), data, q, v, a_d); }
 };
 
 // PD + gravity compensation: u = K_P e + K_D e' + g(q).
 struct PDGravity : JointSpaceController {
-  Gain kp, kd;
-  PDGravity(ModelPtr r, JointReference traj, const Mat& kp_, const Mat& kd_)
-      : JointSpaceController(std::move(r), std::move(traj)), kp(kp_), kd(kd_) {}
+  using JointSpaceController::JointSpaceController;
 
   void compute(double t, const Vec& q, const Vec& v, const Vec6& h, Vec& tau) override {
     track(t, q, v);
@@ -443,19 +486,19 @@ struct PDGravity : JointSpaceController {
   void pinocchio_calls(const Vec& q, const Vec& v) override { gravity_torque(model(), data, q); }
 };
 
-// Slotine-Li: qdot_r = qdot_d + Lambda e, s = qdot - qdot_r,
-// u = B qdd_r + C qdot_r + g - K_D s = rnea(q, qdot, qdd_r) - C s - K_D s (eqs. 3.12-3.13).
+// Slotine-Li (thesis eqs. 3.12-3.13): qdot_r = qdot_d + Lambda e, s = qdot - qdot_r,
+// u = B qdd_r + C qdot_r + g - K_D s = rnea(q, qdot, qdd_r) - C s - K_D s.
+// Lambda is passed where the other laws take K_P.
 struct SlotineLi : JointSpaceController {
-  Gain lam, kd;
-  SlotineLi(ModelPtr r, JointReference traj, const Mat& lam_, const Mat& kd_)
-      : JointSpaceController(std::move(r), std::move(traj)), lam(lam_), kd(kd_) {}
+  using JointSpaceController::JointSpaceController;
 
   void compute(double t, const Vec& q, const Vec& v, const Vec6& h, Vec& tau) override {
+    const Gain& lam = kp;
     track(t, q, v);
-    const Vec s = -(de + lam * e);                 // s = qdot - qdot_r
-    const Vec qdd_r = a_d + lam * de;
+    const Vec s = -(de + lam * e);           // s = qdot - qdot_r
+    work = a_d + lam * de;                   // qdd_r
     const Mat& C = coriolis_matrix(model(), data, q, v);
-    tau = rnea(model(), data, q, v, qdd_r) - C * s - kd * s;
+    tau = rnea(model(), data, q, v, work) - C * s - kd * s;
   }
   void pinocchio_calls(const Vec& q, const Vec& v) override {
     coriolis_matrix(model(), data, q, v);
@@ -480,11 +523,16 @@ struct TaskSpaceController : Controller {
   Vec posture, zero;
   Gain posture_kp, posture_kd;
   CartesianReference ref;
-  bool zyz_ref_known = false;
+  bool zyz_ref_known = false, zyz_ref_singular = false;
   Vec3 zyz_ref = Vec3::Zero();
   // per step
   Vec6 e, de, xdd_ref, drift;
   Mat6x J;
+  Vec alpha;  // the joint acceleration of eq. 2.35
+  // redundant arms: B, its Cholesky factorisation, B^{-1} J^T, the posture acceleration
+  Mat B, MJt;
+  Eigen::LLT<Mat> B_llt;
+  Vec a0;
   Vec3 position, velocity, zyz_drift;
   Mat3 rotation;
   ZyzRate zyz;
@@ -499,7 +547,8 @@ struct TaskSpaceController : Controller {
         sigma_every(sigma_every_), frame_id(static_cast<pinocchio::FrameIndex>(frame)),
         redundant(nv > 6), has_posture(has_posture_), posture(posture_), zero(Vec::Zero(nv)),
         posture_kp(posture_kp_), posture_kd(posture_kd_), e(Vec6::Zero()), de(Vec6::Zero()),
-        xdd_ref(Vec6::Zero()), drift(Vec6::Zero()), J(Mat6x::Zero(6, nv)),
+        xdd_ref(Vec6::Zero()), drift(Vec6::Zero()), J(Mat6x::Zero(6, nv)), alpha(Vec::Zero(nv)),
+        B(Mat::Zero(nv, nv)), MJt(Mat::Zero(nv, 6)), B_llt(nv), a0(Vec::Zero(nv)),
         position(Vec3::Zero()), velocity(Vec3::Zero()), zyz_drift(Vec3::Zero()),
         rotation(Mat3::Identity()) {}
 
@@ -551,9 +600,10 @@ struct TaskSpaceController : Controller {
     // the shipped line has a constant orientation: phidot_d = phidd_d = 0, angles once
     if (!zyz_ref_known) {
       zyz_ref = zyz_angles(ref.rotation);
+      zyz_ref_singular = std::sin(zyz_ref[1]) == 0.0;
       zyz_ref_known = true;
     }
-    if (std::sin(zyz_ref[1]) == 0.0) ZyzRate(zyz_ref[0], zyz_ref[1]).solve(Vec3::Zero());
+    if (zyz_ref_singular) ZyzRate(zyz_ref[0], zyz_ref[1]).solve(Vec3::Zero());  // raises
     xdd_ref.tail<3>().setZero();
     for (int i = 0; i < 3; ++i) e[3 + i] = wrap_pi(zyz_ref[i] - phi[i]);
     de.tail<3>() = -phidot;
@@ -611,7 +661,7 @@ struct TaskSpaceController : Controller {
 
   // Solve J_A alpha = xdd - Jdot_A qdot (eq. 2.35), in geometric form
   // J alpha = [pdd; T phidd + Tdot phidot] - Jdot qdot.
-  Vec joint_acceleration(const Vec& q, const Vec& v, const Vec6& xdd) {
+  const Vec& joint_acceleration(const Vec& q, const Vec& v, const Vec6& xdd) {
     Vec6 b;
     if (orientation == Orientation::Zyz) {
       b << xdd.head<3>() - drift.head<3>(),
@@ -624,21 +674,27 @@ struct TaskSpaceController : Controller {
       if (lam2 > 0.0) {
         // damped least squares: alpha = J^T (J J^T + lambda^2 I)^{-1} b
         const Mat6 A = J * J.transpose() + lam2 * Mat6::Identity();
-        return J.transpose() * A.partialPivLu().solve(b);
+        alpha = J.transpose() * solve6(A, b);
+      } else {
+        alpha = solve6(J, b);
       }
-      return Mat6(J).partialPivLu().solve(b);
+      return alpha;
     }
     // redundant: alpha = Jbar b + (I - Jbar J) alpha_0,
     // Jbar = B^{-1} J^T (J B^{-1} J^T + lambda^2 I)^{-1} (Khatib 1987)
     // B^{-1} J^T by a Cholesky factorisation of B = crba(q) (symmetric positive definite)
-    const Mat MJt = symmetric_from_upper(crba_upper(model(), data, q)).llt().solve(Mat(J.transpose()));
+    B = crba_upper(model(), data, q);
+    B.triangularView<Eigen::StrictlyLower>() = B.transpose();
+    B_llt.compute(B);
+    MJt = B_llt.solve(J.transpose());
     const Mat6 Lambda_inv = J * MJt + lam2 * Mat6::Identity();
     if (!has_posture) {
       posture = q;
       has_posture = true;
     }
-    const Vec a0 = posture_kp * difference(q, posture) - posture_kd * v;
-    return MJt * Lambda_inv.partialPivLu().solve(b - J * a0) + a0;
+    a0 = posture_kp * difference(q, posture) - posture_kd * v;
+    alpha = MJt * solve6(Lambda_inv, b - J * a0) + a0;
+    return alpha;
   }
 };
 
@@ -782,57 +838,53 @@ struct Environment {
 };
 using EnvironmentPtr = std::shared_ptr<Environment>;
 
-// qdd = ABA(q, qdot, tau - J^T h) (thesis eq. 2.37; armature in B), with its own Data.
+// qdd = ABA(q, qdot, tau, f_ext) (thesis eq. 2.37, B(q) qdd + C qdot + g = tau - J^T h; armature
+// in B), with its own Data. The robot feels -h at the tool point; ABA takes it as the external
+// force on the tool's joint, expressed in that joint's frame, which is the same as subtracting
+// its joint torque J^T h, without a frame Jacobian at every stage.
 struct Plant {
   const Model& model;
   Data data;
   pinocchio::FrameIndex fid;
+  pinocchio::JointIndex joint;  // the tool frame's parent joint
+  Vec3 tool_in_joint;           // the tool point in that joint's frame [m] (constant)
   Environment* env;
   Vec6 h = Vec6::Zero();
   double h_time = std::numeric_limits<double>::quiet_NaN();
-  Mat6x J;
-  Vec tau_ext, tau_total;
+  Forces fext;                                // zero but at `joint`
   Vec k1, k2, k3, k4, v2, v3, v4, qs, dq;  // RK4 stages, allocated once
 
   Plant(const Model& m, int frame, Environment* e)
-      : model(m), data(m), fid(static_cast<pinocchio::FrameIndex>(frame)), env(e),
-        J(Mat6x::Zero(6, m.nv)), tau_ext(Vec::Zero(m.nv)), tau_total(Vec::Zero(m.nv)),
+      : model(m), data(m), fid(static_cast<pinocchio::FrameIndex>(frame)),
+        joint(m.frames[fid].parentJoint), tool_in_joint(m.frames[fid].placement.translation()),
+        env(e), fext(static_cast<std::size_t>(m.njoints), pinocchio::Force::Zero()),
         k1(Vec::Zero(m.nv)), k2(k1), k3(k1), k4(k1), v2(k1), v3(k1), v4(k1),
         qs(Vec::Zero(m.nq)), dq(k1) {}
 
-  // tau_ext = J^T h at (t, q, qdot)
-  void joint_wrench(double t, const Vec& q, const Vec& v) {
+  // fext[joint] = the wrench -h on the robot at (t, q, qdot); false while h = 0
+  bool external_force(double t, const Vec& q, const Vec& v) {
     if (env->needs_state()) {
-      joint_jacobians(model, data, q);
+      forward_kinematics(model, data, q, v);
       const SE3& oMf = pinocchio::updateFramePlacement(model, data, fid);
-      J.setZero();
-      pinocchio::getFrameJacobian(model, data, fid, LWA, J);
-      const Vec3 pdot = J.topRows<3>() * v;
+      const Vec3 pdot = pinocchio::getFrameVelocity(model, data, fid, LWA).linear();
       env->wrench(t, oMf.translation(), pdot, h);
-    } else {
-      if (!(t == h_time)) {  // a time-only wrench: once per distinct stage time
-        env->wrench(t, Vec3::Zero(), Vec3::Zero(), h);
-        h_time = t;
-      }
-      if (h.isZero(0.0)) {  // no wrench (before a force ramp): J^T 0 = 0 exactly
-        tau_ext.setZero();
-        return;
-      }
-      J.setZero();
-      pinocchio::computeFrameJacobian(model, data, q, fid, LWA, J);
+    } else if (!(t == h_time)) {  // a time-only wrench: once per distinct stage time
+      env->wrench(t, Vec3::Zero(), Vec3::Zero(), h);
+      h_time = t;
     }
-    tau_ext = J.transpose() * h;
+    if (h.isZero(0.0)) return false;  // no wrench (before a force ramp, off the wall)
+    if (!env->needs_state()) forward_kinematics(model, data, q);  // the joint placements
+    // -h acts at the tool point, world axes: seen from the joint, a frame rotated by R_joint^T
+    // at the lever tool_in_joint
+    const SE3 joint_M_tool(data.oMi[joint].rotation().transpose(), tool_in_joint);
+    fext[joint] = joint_M_tool.act(pinocchio::Force(Vec6(-h)));
+    return true;
   }
 
-  // out = qdd = ABA(q, qdot, tau - J^T h)
+  // out = qdd = ABA(q, qdot, tau, -h at the tool)
   void acceleration(double t, const Vec& q, const Vec& v, const Vec& tau, Vec& out) {
-    if (env == nullptr) {
-      out = aba(model, data, q, v, tau);
-      return;
-    }
-    joint_wrench(t, q, v);
-    tau_total = tau - tau_ext;
-    out = aba(model, data, q, v, tau_total);
+    if (env != nullptr && external_force(t, q, v)) out = aba(model, data, q, v, tau, fext);
+    else out = aba(model, data, q, v, tau);
   }
 
   // out = q (+) dq on the configuration manifold (out must not be q)
@@ -1079,6 +1131,15 @@ CartesianLine make_line(const Vec3& p0, const Vec3& delta, const Mat3& R, double
   return l;
 }
 
+// an environment of `kind`, its parameters set by `set`
+template <typename F>
+EnvironmentPtr make_environment(Environment::Kind kind, F&& set) {
+  auto e = std::make_shared<Environment>();
+  e->kind = kind;
+  set(*e);
+  return e;
+}
+
 void check_sizes(const Controller& c, const Vec& q, const Vec& v, const Vec& tau) {
   if (q.size() != c.nq || v.size() != c.nv || tau.size() != c.nv)
     throw std::invalid_argument("pa10ctl native core: wrong state or torque size");
@@ -1234,31 +1295,22 @@ NB_MODULE(_core, m) {
   nb::class_<Environment>(m, "Environment")
       .def_static("prescribed",
                   [](const Vec6& full, double t_start, double t_full) {
-                    auto e = std::make_shared<Environment>();
-                    e->kind = Environment::Prescribed;
-                    e->full = full;
-                    e->t_start = t_start;
-                    e->t_full = t_full;
-                    return e;
+                    return make_environment(Environment::Prescribed, [&](Environment& e) {
+                      e.full = full; e.t_start = t_start; e.t_full = t_full;
+                    });
                   })
       .def_static("wall",
                   [](const Vec3& point, const Vec3& normal, double stiffness, double damping) {
-                    auto e = std::make_shared<Environment>();
-                    e->kind = Environment::Wall;
-                    e->point = point;
-                    e->normal = normal;
-                    e->stiffness = stiffness;
-                    e->damping = damping;
-                    return e;
+                    return make_environment(Environment::Wall, [&](Environment& e) {
+                      e.point = point; e.normal = normal; e.stiffness = stiffness;
+                      e.damping = damping;
+                    });
                   })
       .def_static("human",
                   [](CartesianLine goal, double stiffness, double damping) {
-                    auto e = std::make_shared<Environment>();
-                    e->kind = Environment::Human;
-                    e->goal = goal;
-                    e->stiffness = stiffness;
-                    e->damping = damping;
-                    return e;
+                    return make_environment(Environment::Human, [&](Environment& e) {
+                      e.goal = goal; e.stiffness = stiffness; e.damping = damping;
+                    });
                   })
       .def("wrench", [](Environment& e, double t, const Vec3& p, const Vec3& pdot) {
         Vec6 h;
