@@ -30,10 +30,10 @@ from __future__ import annotations
 import io
 import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from types import ModuleType
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -46,9 +46,9 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["FLOORS", "NO_THESIS_FIGURE", "Frame", "cartesian_figure", "figure_png",
-           "floor_axis", "joint_figure", "plot_figures", "pyplot", "save_figures", "save_plots",
-           "thesis_frame_applies"]
+__all__ = ["FLOORS", "NO_THESIS_FIGURE", "PNG_DPI", "Frame", "PlotPngs", "cartesian_figure",
+           "figure_png", "floor_axis", "joint_figure", "plot_figures", "plot_workers", "pyplot",
+           "save_figures", "save_plots", "thesis_frame_applies"]
 
 Frame = Literal["auto", "thesis", "native"]
 """How a log is drawn: ``"thesis"`` (PA10 theta in degrees, frame {0}), ``"native"`` (the
@@ -193,7 +193,7 @@ def joint_figure(log: SimLog, kind: str, title: str = "", *, frame: Frame = "aut
         floor_axis(ax, np.concatenate(shown), unit)
     axes[-1, 0].set_xlabel("t [s]")
     fig.suptitle(title or f"{label} [{unit}], {frame_note}")
-    fig.tight_layout()
+    _layout(fig, left=1.55, hspace=0.25)
     return fig
 
 
@@ -206,12 +206,16 @@ def cartesian_figure(log: SimLog, kind: str = "position", title: str = "", *,
     ``reference - actual`` in mm (mm/s). Axes that span less than their floor (1 µm, 1 µm/s)
     are drawn at the floor.
     """
-    plt = pyplot()
     thesis = _thesis(log, frame)
+    return _cartesian(log, kind, title, thesis, _frame0_origin(robot) if thesis else None)
+
+
+def _cartesian(log: SimLog, kind: str, title: str, thesis: bool,
+               origin: np.ndarray | None) -> Figure:
+    plt = pyplot()
     if kind == "position":
         x, xd, unit, dunit = log.tool_position, log.tool_position_des, "m", "mm"
-        if thesis:
-            origin = _frame0_origin(robot)
+        if origin is not None:
             x, xd = x - origin, xd - origin
     else:
         x, xd, unit, dunit = log.tool_velocity, log.tool_velocity_des, "m/s", "mm/s"
@@ -232,7 +236,7 @@ def cartesian_figure(log: SimLog, kind: str = "position", title: str = "", *,
     axes[-1, 0].set_xlabel("t [s]")
     axes[-1, 1].set_xlabel("t [s]")
     fig.suptitle(title or f"tool {kind} [{unit}] and deviation [{dunit}], {where}")
-    fig.tight_layout()
+    _layout(fig, left=1.35, hspace=0.15, wspace=0.3)
     return fig
 
 
@@ -249,20 +253,24 @@ def _force_figure(log: SimLog, title: str) -> Figure:
     ax.grid(True, lw=0.3)
     floor_axis(ax, log.wrench[:, :3], "N")
     fig.suptitle(title)
-    fig.tight_layout()
+    _layout(fig, left=1.0)
     return fig
 
 
 def _sigma_figure(log: SimLog, title: str) -> Figure:
     plt = pyplot()
+    from matplotlib.ticker import LogFormatter
+
     fig, ax = plt.subplots(figsize=(7, 3))
     s = log.monitor_values("sigma_min")
     ax.semilogy(log.t, np.maximum(s, 1e-12), lw=1.0)
+    # decades as plain text (1e-05): the default 10^-5 labels start Matplotlib's TeX parser
+    ax.yaxis.set_major_formatter(LogFormatter(labelOnlyBase=True))
     ax.set_xlabel("t [s]")
     ax.set_ylabel("sigma_min(J) [-]")
     ax.grid(True, which="both", lw=0.3)
     fig.suptitle(title)
-    fig.tight_layout()
+    _layout(fig, left=1.0)
     return fig
 
 
@@ -304,41 +312,56 @@ def plot_figures(log: SimLog, *, frame: Frame = "auto", figures: Mapping[str, st
         them ``joint_errors``, ``tool_position``, ``tool_velocity``, ``contact_force``,
         ``sigma_min``.
     """
-    def caption(name: str) -> str | None:
-        if figures is None:
-            return None
-        return figures.get(name) or NO_THESIS_FIGURE
-
     thesis = _thesis(log, frame)
-    kind: Frame = "thesis" if thesis else "native"
-    joint_unit = {"q": "deg" if thesis else "rad", "v": "deg/s" if thesis else "rad/s",
-                  "error": "deg" if thesis else "rad", "tau": "N m"}
-    joints = "θ1..θ6" if thesis else "native joints"
-    where = "frame {0}" if thesis else "world frame"
-    drawn: dict[str, Figure] = {}
+    origin = _frame0_origin(robot) if thesis else None
+    return {name: _draw(log, name, thesis, _caption(figures, name), origin)
+            for name in _names(log)}
 
-    def joint(name: str, k: str) -> None:
-        title = _title(f"{_LABELS[name]} [{joint_unit[k]}], {joints}", caption(name))
-        drawn[name] = joint_figure(log, k, title, frame=kind)
 
-    joint("joint_positions", "q")
-    joint("joint_velocities", "v")
-    joint("joint_torques", "tau")
+def _caption(figures: Mapping[str, str] | None, name: str) -> str | None:
+    if figures is None:
+        return None
+    return figures.get(name) or NO_THESIS_FIGURE
+
+
+def _names(log: SimLog) -> list[str]:
+    """The figures of :func:`plot_figures` that apply to ``log``, in their order."""
+    names = ["joint_positions", "joint_velocities", "joint_torques"]
     if np.any(np.isfinite(log.q_des)):
-        joint("joint_errors", "error")
+        names.append("joint_errors")
     if np.any(np.isfinite(log.tool_position_des)):
-        drawn["tool_position"] = cartesian_figure(
-            log, "position", _title(f"{_LABELS['tool_position']} [m, mm], {where}",
-                                    caption("tool_position")), frame=kind, robot=robot)
-        drawn["tool_velocity"] = cartesian_figure(
-            log, "velocity", _title(f"{_LABELS['tool_velocity']} [m/s, mm/s], {where} axes",
-                                    caption("tool_velocity")), frame=kind, robot=robot)
+        names += ["tool_position", "tool_velocity"]
     if np.any(log.wrench != 0.0):
-        drawn["contact_force"] = _force_figure(
-            log, _title(f"{_LABELS['contact_force']} [N], world axes", caption("contact_force")))
+        names.append("contact_force")
     if "sigma_min" in log.monitor_names:
-        drawn["sigma_min"] = _sigma_figure(log, _title(_LABELS["sigma_min"], caption("sigma_min")))
-    return drawn
+        names.append("sigma_min")
+    return names
+
+
+_JOINT_NAMES = {"joint_positions": "q", "joint_velocities": "v", "joint_torques": "tau",
+                "joint_errors": "error"}
+
+
+def _draw(log: SimLog, name: str, thesis: bool, caption: str | None,
+          origin: np.ndarray | None) -> Figure:
+    """Figure ``name`` of :func:`plot_figures` (``origin``: of thesis frame {0}, when thesis)."""
+    where = "frame {0}" if thesis else "world frame"
+    if name in _JOINT_NAMES:
+        kind = _JOINT_NAMES[name]
+        unit = _JOINT_KINDS[kind][2 if thesis else 1]
+        joints = "θ1..θ6" if thesis else "native joints"
+        title = _title(f"{_LABELS[name]} [{unit}], {joints}", caption)
+        return joint_figure(log, kind, title, frame="thesis" if thesis else "native")
+    if name == "tool_position":
+        return _cartesian(log, "position", _title(f"{_LABELS[name]} [m, mm], {where}", caption),
+                          thesis, origin)
+    if name == "tool_velocity":
+        return _cartesian(log, "velocity",
+                          _title(f"{_LABELS[name]} [m/s, mm/s], {where} axes", caption),
+                          thesis, origin)
+    if name == "contact_force":
+        return _force_figure(log, _title(f"{_LABELS[name]} [N], world axes", caption))
+    return _sigma_figure(log, _title(_LABELS[name], caption))
 
 
 def save_figures(figures: Mapping[str, Figure], out: Path, prefix: str = "") -> list[Path]:
@@ -353,7 +376,7 @@ def save_figures(figures: Mapping[str, Figure], out: Path, prefix: str = "") -> 
     try:
         for name, fig in figures.items():
             path = out / f"{prefix}{name}.png"
-            fig.savefig(path, dpi=110)
+            path.write_bytes(_png(fig, PNG_DPI))
             paths.append(path)
     finally:
         for fig in figures.values():
@@ -364,9 +387,199 @@ def save_figures(figures: Mapping[str, Figure], out: Path, prefix: str = "") -> 
 def figure_png(fig: Figure) -> bytes:
     """A figure as PNG bytes (closed afterwards), for writing files atomically."""
     plt = pyplot()
-    buf = io.BytesIO()
     try:
-        fig.savefig(buf, format="png", dpi=100)
+        return _png(fig, 100.0)
     finally:
         plt.close(fig)
+
+
+PNG_DPI = 110.0
+"""Resolution of the PNG files of :func:`save_plots` and :class:`PlotPngs` [dots per inch]."""
+
+
+# -- layout and PNG bytes ------------------------------------------------------------------------
+def _layout(fig: Figure, left: float, bottom: float = 0.6, top: float = 0.55,
+            right: float = 0.15, hspace: float = 0.2, wspace: float = 0.2) -> None:
+    """Fixed margins [inches] (``hspace``/``wspace``: fractions of the mean axes size).
+
+    They leave room for two-line y labels and tick labels such as ``-0.00000025`` (an axis at
+    its floor); :func:`_png` lays out a figure whose labels still do not fit with
+    ``tight_layout``. Fixed margins cost nothing, while ``tight_layout`` measures every text
+    and so draws the figure twice.
+    """
+    width, height = fig.get_size_inches()
+    fig.subplots_adjust(left=left / width, right=1.0 - right / width, bottom=bottom / height,
+                        top=1.0 - top / height, hspace=hspace, wspace=wspace)
+
+
+def _labels_fit(fig: Figure) -> bool:
+    """After a draw: every axis label, offset text and figure text lies inside the figure and
+    off every axes but its own (what ``tight_layout`` would make room for)."""
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    page = fig.bbox
+    boxes = [ax.get_window_extent(renderer) for ax in fig.axes]
+    texts = [(text, -1) for text in fig.texts]
+    for i, ax in enumerate(fig.axes):
+        texts += [(t, i) for t in (ax.title, ax.xaxis.label, ax.yaxis.label,
+                                   ax.xaxis.get_offset_text(), ax.yaxis.get_offset_text())]
+    for text, own in texts:
+        if not text.get_visible() or not text.get_text():
+            continue
+        box = text.get_window_extent(renderer)
+        if box.x0 < page.x0 or box.y0 < page.y0 or box.x1 > page.x1 or box.y1 > page.y1:
+            return False
+        if any(j != own and box.overlaps(other) for j, other in enumerate(boxes)):
+            return False
+    return True
+
+
+def _png(fig: Figure, dpi: float) -> bytes:
+    """PNG bytes of ``fig`` at ``dpi``, drawn once on its Agg canvas (a second time, with
+    ``tight_layout``, only when its labels do not fit its margins: :func:`_labels_fit`)."""
+    import matplotlib.image
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    buf = io.BytesIO()
+    canvas = fig.canvas
+    if not isinstance(canvas, FigureCanvasAgg):  # a vector or foreign backend: its own path
+        fig.savefig(buf, format="png", dpi=dpi)
+        return buf.getvalue()
+    fig.set_dpi(dpi)
+    canvas.draw()
+    if not _labels_fit(fig):
+        fig.tight_layout()
+        canvas.draw()
+    # what savefig(format="png") writes after its own draw (FigureCanvasAgg.print_png)
+    matplotlib.image.imsave(buf, canvas.buffer_rgba(), format="png", origin="upper", dpi=dpi)
     return buf.getvalue()
+
+
+# -- drawing in worker processes -----------------------------------------------------------------
+_WORKER_JOB: tuple[SimLog, bool, dict[str, str | None], np.ndarray | None] | None = None
+"""What a worker process draws from (set by :func:`_start_worker`)."""
+
+
+def _start_worker(log: SimLog, thesis: bool, captions: dict[str, str | None],
+                  origin: np.ndarray | None, parent: int) -> None:
+    """Initialise a worker: its job, Ctrl-C and SIGTERM left to the parent, and an exit when
+    the parent is gone."""
+    import signal
+    import threading
+    import time
+
+    global _WORKER_JOB
+    _WORKER_JOB = (log, thesis, captions, origin)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent stops the pool
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's output_folder handler
+
+    def orphaned() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=orphaned, daemon=True).start()
+
+
+def _worker_png(name: str) -> bytes:
+    assert _WORKER_JOB is not None, "_start_worker was not run"
+    log, thesis, captions, origin = _WORKER_JOB
+    fig = _draw(log, name, thesis, captions[name], origin)
+    plt = pyplot()
+    try:
+        return _png(fig, PNG_DPI)
+    finally:
+        plt.close(fig)
+
+
+def plot_workers(figures: int) -> int:
+    """Worker processes :class:`PlotPngs` uses for ``figures`` figures: up to 2 (and the CPUs
+    this process may use), none where processes cannot be forked (not Linux, or inside a
+    daemonic process such as a pool worker) or for one figure."""
+    import multiprocessing
+
+    if not sys.platform.startswith("linux") or multiprocessing.current_process().daemon:
+        return 0
+    cpus = len(os.sched_getaffinity(0))
+    workers = min(2, cpus, figures)
+    return workers if workers > 1 else 0
+
+
+class PlotPngs:
+    """The PNG files of :func:`plot_figures`, drawn by worker processes while the caller does
+    other work (the figures are independent, and Matplotlib spends its time in Python).
+
+    Drawing starts at construction; :meth:`result` waits for it. Up to two workers
+    (:func:`plot_workers`), forked once Matplotlib is imported here, draw the figures in turn,
+    the largest first; without workers the figures are drawn in :meth:`result`. Nothing is
+    written to disk here: the caller writes the bytes (into the scratch folder of
+    :func:`pa10ctl.support.files.output_folder`, so a run writes all of its files or none).
+
+    Args:
+        log, frame, figures, robot: as for :func:`plot_figures`.
+        workers: worker processes (0: draw in this process); default :func:`plot_workers`.
+
+    Use it as a context manager, or call :meth:`close`: it stops the workers.
+    """
+
+    def __init__(self, log: SimLog, *, frame: Frame = "auto",
+                 figures: Mapping[str, str] | None = None, robot: Robot | None = None,
+                 workers: int | None = None) -> None:
+        thesis = _thesis(log, frame)
+        self.names = _names(log)
+        """The figures, in the order of :func:`plot_figures`."""
+        self._job = (log, thesis, {name: _caption(figures, name) for name in self.names},
+                     _frame0_origin(robot) if thesis else None)
+        count = plot_workers(len(self.names)) if workers is None else min(workers,
+                                                                          len(self.names))
+        self._pool: Any = None
+        self._futures: dict[str, Any] = {}
+        if count > 0:
+            import concurrent.futures
+            import multiprocessing
+
+            pyplot()  # imported once, here: the forked workers inherit it
+            self._pool = concurrent.futures.ProcessPoolExecutor(
+                count, mp_context=multiprocessing.get_context("fork"),
+                initializer=_start_worker, initargs=(*self._job, os.getpid()))
+            # the joint figures (one axes per joint) first: the longest to draw
+            self._futures = {name: self._pool.submit(_worker_png, name) for name in self.names}
+
+    def result(self, progress: Callable[[str], None] | None = None) -> dict[str, bytes]:
+        """Figure name -> PNG bytes, once all are drawn; ``progress(name)`` as each is done.
+
+        Raises:
+            Whatever drawing a figure raised.
+        """
+        if self._pool is None:
+            log, thesis, captions, origin = self._job
+            plt = pyplot()
+            pngs = {}
+            for name in self.names:
+                fig = _draw(log, name, thesis, captions[name], origin)
+                try:
+                    pngs[name] = _png(fig, PNG_DPI)
+                finally:
+                    plt.close(fig)
+                if progress is not None:
+                    progress(name)
+            return pngs
+        import concurrent.futures
+
+        names = {future: name for name, future in self._futures.items()}
+        for future in concurrent.futures.as_completed(names):
+            future.result()  # the first failure, at once
+            if progress is not None:
+                progress(names[future])
+        return {name: future.result() for name, future in self._futures.items()}
+
+    def close(self) -> None:
+        """Stop the workers (figures not started are dropped)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def __enter__(self) -> PlotPngs:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ import numpy as np
 
 from pa10ctl.experiments.stability import StabilityMap, save_stability_plots
 from pa10ctl.model import Robot
-from pa10ctl.plots import Frame, save_plots
+from pa10ctl.plots import Frame, PlotPngs
 from pa10ctl.simulation import SimLog
 from pa10ctl.support.files import output_folder, write_output
 
@@ -111,14 +112,22 @@ def _folder(out: Path | str) -> Path | str:
     return folder
 
 
-def write_result(result: ExperimentResult, out: Path | str,
-                 plot_frame: Frame = "auto") -> list[Path]:
+def write_result(result: ExperimentResult, out: Path | str, plot_frame: Frame = "auto",
+                 progress: Callable[[int, int], None] | None = None) -> list[Path]:
     """Write ``log.npz``, ``summary.json``, the PNG plots and ``viewer.html`` of ``result`` into
     ``out``: all of them or none.
 
     The plots of a PA10 run show the thesis angles theta1..theta6 [deg] and the tool in thesis
     frame {0} (``plot_frame="native"``: the model's joints and world frame), each titled with
-    the thesis figure it corresponds to (:func:`thesis_figures`) or "no thesis figure".
+    the thesis figure it corresponds to (:func:`thesis_figures`) or "no thesis figure". They
+    are drawn by worker processes (:class:`~pa10ctl.plots.PlotPngs`) while this process writes
+    the log and the viewer page.
+
+    Args:
+        result: the run.
+        out: the output folder.
+        plot_frame: the frame of the plots (see :mod:`pa10ctl.plots`).
+        progress: ``progress(done, total)`` as each file is ready (``total`` files).
 
     Returns:
         The paths of the written files in ``out``.
@@ -126,13 +135,29 @@ def write_result(result: ExperimentResult, out: Path | str,
     Raises:
         InputError: ``out`` is a file or an empty path.
     """
-    with output_folder(_folder(out)) as scratch:
+    folder = _folder(out)
+    with output_folder(folder) as scratch, \
+            PlotPngs(result.log, frame=plot_frame, figures=thesis_figures(result),
+                     robot=result.robot) as plots:
+        total = 3 + len(plots.names)
+        done = 0
+
+        def ready(*_: object) -> None:
+            nonlocal done
+            done += 1
+            if progress is not None:
+                progress(done, total)
+
         paths = [result.log.save(scratch / "log.npz")]
+        ready()
         paths.append(write_output(scratch / "summary.json", summary_json(result.summary)))
-        paths += save_plots(result.log, scratch, frame=plot_frame,
-                            figures=thesis_figures(result), robot=result.robot)
+        ready()
         paths.append(write_viewer(result, scratch / "viewer.html"))
-    return [Path(out) / p.name for p in paths]
+        ready()
+        for name, png in plots.result(ready).items():
+            paths.append(write_output(scratch / f"{name}.png", png))
+    order = {"log.npz": 0, "summary.json": 1, "viewer.html": 3}  # the PNGs between
+    return [Path(out) / p.name for p in sorted(paths, key=lambda p: order.get(p.name, 2))]
 
 
 def write_viewer(result: ExperimentResult, path: Path | str) -> Path:
