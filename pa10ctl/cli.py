@@ -536,8 +536,10 @@ def _interactive(args: argparse.Namespace) -> bool:
     return not getattr(args, "quiet", False) and sys.stderr.isatty() and sys.stdout.isatty()
 
 
-def _bar(args: argparse.Namespace, total: float | None, desc: str, unit: str) -> Any:
-    """A tqdm bar on stderr that appears after 2 s (short runs stay quiet), or None."""
+def _bar(args: argparse.Namespace, total: float | None, desc: str, unit: str,
+         delay: float | None = None) -> Any:
+    """A tqdm bar on stderr that appears after 2 s (short runs stay quiet; ``delay``: after
+    that many seconds), or None."""
     if not _interactive(args):
         return None
     try:
@@ -549,8 +551,8 @@ def _bar(args: argparse.Namespace, total: float | None, desc: str, unit: str) ->
     # shutil falls back to 80 x 24 where the terminal reports no size (tqdm would draw nothing)
     size = shutil.get_terminal_size()
     fmt = "{desc}: running, {elapsed} elapsed" if total is None and unit == "s" else None
-    return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, delay=_progress_delay(),
-                leave=False, bar_format=fmt,
+    return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr,
+                delay=_progress_delay() if delay is None else delay, leave=False, bar_format=fmt,
                 ncols=min(size.columns, 120), nrows=size.lines)
 
 
@@ -572,6 +574,33 @@ def _fraction_progress(bar: Any) -> Callable[[float], None] | None:
         bar.update(round(100.0 * fraction, 1) - bar.n)
 
     return show
+
+
+class _FileBar:
+    """A bar of the files a run writes, ``progress(done, total)`` for
+    :func:`pa10ctl.experiments.write_result`; it appears once the whole command has run 2 s
+    (at once when the simulation's bar was shown)."""
+
+    def __init__(self, args: argparse.Namespace, desc: str, started: float) -> None:
+        self.args, self.desc, self.started = args, desc, started
+        self.bar: Any = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.bar is None:
+            import time
+
+            waited = time.monotonic() - self.started
+            self.bar = _bar(self.args, total, self.desc, "file",
+                            delay=max(0.0, _progress_delay() - waited)) or False
+        if self.bar:
+            self.bar.update(done - self.bar.n)
+
+    def __enter__(self) -> _FileBar:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.bar:
+            self.bar.close()
 
 
 class _Ticker:
@@ -631,15 +660,19 @@ def _bytes(n: float) -> str:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
+    import time
+
     from pa10ctl import experiments
 
+    started = time.monotonic()
     bar = _bar(args, 100.0, "demo (impedance)", "%")
     try:
         result = experiments.EXPERIMENTS["impedance"](progress=_fraction_progress(bar))
     finally:
         if bar is not None:
             bar.close()
-    paths = experiments.write_result(result, args.out)
+    with _FileBar(args, "demo: writing", started) as files:
+        paths = experiments.write_result(result, args.out, progress=files)
     print(experiments.format_summary(result))
     print(_wrote(paths))
     return 0
@@ -759,6 +792,7 @@ def _simulate_stability(args: argparse.Namespace, out: str) -> int:
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     import inspect
+    import time
 
     from pa10ctl import experiments
 
@@ -795,13 +829,15 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         kwargs["variable"] = args.variable
     if args.torque_limit and args.experiment != "cooperative":
         kwargs["torque_limit"] = True
+    started = time.monotonic()
     bar = _bar(args, 100.0, args.experiment, "%")
     try:
         result = fn(progress=_fraction_progress(bar), **kwargs)
     finally:
         if bar is not None:
             bar.close()
-    paths = experiments.write_result(result, out)
+    with _FileBar(args, f"{args.experiment}: writing", started) as files:
+        paths = experiments.write_result(result, out, progress=files)
     print(experiments.format_summary(result))
     print(_wrote(paths))
     return 0
