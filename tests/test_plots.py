@@ -205,3 +205,81 @@ def test_plots_imports_no_domain_above_it() -> None:
     ours = {n for n in modules if n.startswith("pa10ctl")}
     assert ours == {"pa10ctl.errors", "pa10ctl.model", "pa10ctl.robots.pa10",
                     "pa10ctl.simulation"}
+
+
+# -- PNG files: one draw, worker processes (issue 16 item 3: demo start-up) ---------------------
+def test_figures_of_a_run_fit_their_margins_and_are_drawn_once(result, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Experiment C's figures, thesis and native, fit their fixed margins: no tight_layout (a
+    second measuring draw) is needed, and every label lies inside the figure."""
+    from matplotlib.figure import Figure
+
+    calls = []
+    monkeypatch.setattr(Figure, "tight_layout", lambda self, *a, **k: calls.append(self))
+    plt = plots.pyplot()
+    for frame in ("thesis", "native"):
+        figures = plots.plot_figures(result.log, frame=frame, figures=thesis_figures(result),
+                                     robot=result.robot)
+        for name, fig in figures.items():
+            assert plots._png(fig, plots.PNG_DPI).startswith(PNG)
+            assert plots._labels_fit(fig), (frame, name)
+            plt.close(fig)
+    assert calls == []
+
+
+def test_labels_that_do_not_fit_are_laid_out_by_tight_layout(log, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    from matplotlib.figure import Figure
+
+    calls = []
+    tight = Figure.tight_layout
+    monkeypatch.setattr(Figure, "tight_layout",
+                        lambda self, *a, **k: calls.append(tight(self, *a, **k)))
+    fig = plots.joint_figure(log, "q")
+    left = fig.subplotpars.left
+    fig.axes[0].set_ylabel("\n".join(["θ1"] * 12))  # twelve lines: wider than the margin
+    fig.canvas.draw()
+    assert not plots._labels_fit(fig)
+    assert plots._png(fig, plots.PNG_DPI).startswith(PNG)
+    assert len(calls) == 1 and fig.subplotpars.left > left + 0.05
+    assert plots._labels_fit(fig)
+    plots.pyplot().close(fig)
+
+
+def test_worker_processes_draw_the_same_pngs(result, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """PlotPngs with two forked workers gives byte for byte the PNGs of this process, in the
+    order of plot_figures, and the files of save_plots."""
+    captions = thesis_figures(result)
+    done: list[str] = []
+    with plots.PlotPngs(result.log, figures=captions, robot=result.robot, workers=0) as serial:
+        here = serial.result(done.append)
+    assert list(here) == done == ["joint_positions", "joint_velocities", "joint_torques",
+                                  "tool_position", "tool_velocity", "contact_force", "sigma_min"]
+    with plots.PlotPngs(result.log, figures=captions, robot=result.robot, workers=2) as pool:
+        assert pool._pool is not None
+        drawn = pool.result()
+    assert list(drawn) == list(here)
+    assert all(drawn[name] == here[name] for name in here)
+    paths = plots.save_plots(result.log, tmp_path, figures=captions, robot=result.robot)
+    assert {p.stem: p.read_bytes() for p in paths} == here
+    assert plots.plot_workers(1) == 0 and plots.plot_workers(7) in (0, 2)
+
+
+def test_a_failing_figure_fails_the_result(result, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    def broken(*args: object) -> None:
+        raise RuntimeError("no figure")
+
+    monkeypatch.setattr(plots, "_sigma_figure", broken)  # inherited by the forked workers
+    for workers in (0, 2):
+        with plots.PlotPngs(result.log, workers=workers) as pngs, \
+                pytest.raises(RuntimeError, match="no figure"):
+            pngs.result()
+
+
+def test_write_result_reports_each_file(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    result = experiments.experiment_c(duration=0.05)
+    seen: list[tuple[int, int]] = []
+    paths = experiments.write_result(result, tmp_path / "run",
+                                     progress=lambda done, total: seen.append((done, total)))
+    assert seen == [(k, len(paths)) for k in range(1, len(paths) + 1)]
+    names = [p.name for p in paths]
+    assert names[:2] == ["log.npz", "summary.json"] and names[-1] == "viewer.html"
+    assert sorted(names) == sorted(p.name for p in (tmp_path / "run").iterdir())

@@ -13,6 +13,7 @@ import contextlib
 import json
 import os
 import sys
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -175,7 +176,9 @@ def _import_meshcat_visualizer() -> None:
         return
     sys.modules["trimesh"] = None  # type: ignore[assignment]  # import -> ImportError
     try:
-        import pinocchio.visualize  # noqa: F401
+        with warnings.catch_warnings():  # meshcat 0.3.2 imports a deprecated pyzmq module
+            warnings.simplefilter("ignore", DeprecationWarning)
+            import pinocchio.visualize  # noqa: F401
     finally:
         del sys.modules["trimesh"]
 
