@@ -179,3 +179,36 @@ def test_urdf_xml_refuses_what_xml_cannot_carry(name: str) -> None:
     robot = _records(np.random.default_rng(0), [name])
     with pytest.raises(ValueError, match="XML compatible"):
         urdf_xml.to_xml(robot, _origin_attrib)
+
+
+# -- the demo's viewer page and the start-up figures (issue 16 item 3) ---------------------------
+def test_the_demo_viewer_page_loads_no_trimesh_scipy_or_networkx() -> None:
+    """The viewer page of a run needs Pinocchio's Meshcat backend only: its Viser backend (and
+    with it trimesh, SciPy, NetworkX) is not imported, and trimesh still imports afterwards."""
+    code = """
+import tempfile, pathlib
+from pa10ctl import experiments
+result = experiments.experiment_c(duration=0.02)
+with tempfile.TemporaryDirectory() as tmp:
+    page = experiments.write_viewer(result, pathlib.Path(tmp) / "viewer.html")
+    assert "<title>" in page.read_text(encoding="utf-8")
+"""
+    loaded = _loaded_after(code)
+    assert "meshcat" in loaded
+    assert not {"trimesh", "scipy", "networkx"} & set(loaded)
+    assert "trimesh" in _loaded_after(code + "import trimesh\n")
+
+
+def test_startup_ratios_time_the_command_against_import_pinocchio() -> None:
+    from pa10ctl.tools import startup
+
+    ratios = startup.startup_ratios(["help"], repeats=1)
+    r = ratios["help"]
+    assert r.command == ("--help",) and r.repeats == 1 and r.target == 1.5
+    assert r.command_s > 0.0 and r.reference_s > 0.0
+    assert r.ratio == pytest.approx(r.command_s / r.reference_s)
+    assert r.met == (r.ratio <= 1.5)
+    text = startup.format_startup(ratios)
+    assert text.splitlines()[1].startswith("  pa10ctl help ") and "target <= 1.5x" in text
+    with pytest.raises(subprocess.CalledProcessError):
+        startup.startup_ratios(["bad"], repeats=1, commands={"bad": ("fk", "no_such_robot")})
