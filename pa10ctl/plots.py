@@ -449,8 +449,10 @@ def _png(fig: Figure, dpi: float) -> bytes:
     if not _labels_fit(fig):
         fig.tight_layout()
         canvas.draw()
-    # what savefig(format="png") writes after its own draw (FigureCanvasAgg.print_png)
-    matplotlib.image.imsave(buf, canvas.buffer_rgba(), format="png", origin="upper", dpi=dpi)
+    # what savefig(format="png") writes after its own draw (FigureCanvasAgg.print_png), with
+    # zlib's fastest level: a third less encoding time for files ~20 % larger
+    matplotlib.image.imsave(buf, canvas.buffer_rgba(), format="png", origin="upper", dpi=dpi,
+                            pil_kwargs={"compress_level": 1})
     return buf.getvalue()
 
 
