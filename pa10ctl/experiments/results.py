@@ -12,6 +12,9 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import sys
+import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,7 +23,7 @@ import numpy as np
 
 from pa10ctl.experiments.stability import StabilityMap, save_stability_plots
 from pa10ctl.model import Robot
-from pa10ctl.plots import Frame, save_plots
+from pa10ctl.plots import Frame, PlotPngs
 from pa10ctl.simulation import SimLog
 from pa10ctl.support.files import output_folder, write_output
 
@@ -111,14 +114,22 @@ def _folder(out: Path | str) -> Path | str:
     return folder
 
 
-def write_result(result: ExperimentResult, out: Path | str,
-                 plot_frame: Frame = "auto") -> list[Path]:
+def write_result(result: ExperimentResult, out: Path | str, plot_frame: Frame = "auto",
+                 progress: Callable[[int, int], None] | None = None) -> list[Path]:
     """Write ``log.npz``, ``summary.json``, the PNG plots and ``viewer.html`` of ``result`` into
     ``out``: all of them or none.
 
     The plots of a PA10 run show the thesis angles theta1..theta6 [deg] and the tool in thesis
     frame {0} (``plot_frame="native"``: the model's joints and world frame), each titled with
-    the thesis figure it corresponds to (:func:`thesis_figures`) or "no thesis figure".
+    the thesis figure it corresponds to (:func:`thesis_figures`) or "no thesis figure". They
+    are drawn by worker processes (:class:`~pa10ctl.plots.PlotPngs`) while this process writes
+    the log and the viewer page.
+
+    Args:
+        result: the run.
+        out: the output folder.
+        plot_frame: the frame of the plots (see :mod:`pa10ctl.plots`).
+        progress: ``progress(done, total)`` as each file is ready (``total`` files).
 
     Returns:
         The paths of the written files in ``out``.
@@ -126,19 +137,58 @@ def write_result(result: ExperimentResult, out: Path | str,
     Raises:
         InputError: ``out`` is a file or an empty path.
     """
-    with output_folder(_folder(out)) as scratch:
+    folder = _folder(out)
+    with output_folder(folder) as scratch, \
+            PlotPngs(result.log, frame=plot_frame, figures=thesis_figures(result),
+                     robot=result.robot) as plots:
+        total = 3 + len(plots.names)
+        done = 0
+
+        def ready(*_: object) -> None:
+            nonlocal done
+            done += 1
+            if progress is not None:
+                progress(done, total)
+
         paths = [result.log.save(scratch / "log.npz")]
+        ready()
         paths.append(write_output(scratch / "summary.json", summary_json(result.summary)))
-        paths += save_plots(result.log, scratch, frame=plot_frame,
-                            figures=thesis_figures(result), robot=result.robot)
+        ready()
         paths.append(write_viewer(result, scratch / "viewer.html"))
-    return [Path(out) / p.name for p in paths]
+        ready()
+        for name, png in plots.result(ready).items():
+            paths.append(write_output(scratch / f"{name}.png", png))
+    order = {"log.npz": 0, "summary.json": 1, "viewer.html": 3}  # the PNGs between
+    return [Path(out) / p.name for p in sorted(paths, key=lambda p: order.get(p.name, 2))]
+
+
+def _import_meshcat_visualizer() -> None:
+    """Import ``pinocchio.visualize`` (the viewer's robot geometry) without its Viser backend.
+
+    The package's ``__init__`` imports every backend; the Viser one imports trimesh, and with
+    it SciPy and NetworkX (about 1.5 s, most of the viewer's start-up), although pa10ctl only
+    uses the Meshcat backend. While ``pinocchio.visualize`` is imported here, ``import trimesh``
+    fails as if trimesh were absent, which the Viser module expects: it then reports Viser as
+    unavailable in this process (pinocchio's ``ViserVisualizer`` refuses to start). Nothing
+    changes when ``pinocchio.visualize`` or trimesh is already imported.
+    """
+    if "pinocchio.visualize" in sys.modules or "trimesh" in sys.modules:
+        return
+    sys.modules["trimesh"] = None  # type: ignore[assignment]  # import -> ImportError
+    try:
+        with warnings.catch_warnings():  # meshcat 0.3.2 imports a deprecated pyzmq module
+            warnings.simplefilter("ignore", DeprecationWarning)
+            import pinocchio.visualize  # noqa: F401
+    finally:
+        del sys.modules["trimesh"]
 
 
 def write_viewer(result: ExperimentResult, path: Path | str) -> Path:
     """A self-contained Meshcat page animating the run (tool path, desired path, wrench), titled
     with the experiment, with a legend and play/pause/time controls (looping)."""
     from pa10ctl.viz import Viewer
+
+    _import_meshcat_visualizer()
 
     log = result.log
     title = (f"{result.summary.get('experiment', result.name)}: robot {result.robot.name}, "
