@@ -575,7 +575,7 @@ def _fraction_progress(bar: Any) -> Callable[[float], None] | None:
 
 
 class _Ticker:
-    """A bar of elapsed time for work that reports no progress of its own (bench, fuzz)."""
+    """A bar of elapsed time for work that reports no progress of its own (fuzz)."""
 
     def __init__(self, bar: Any) -> None:
         import threading
@@ -648,8 +648,18 @@ def cmd_demo(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     from pa10ctl.tools import bench
 
-    with _Ticker(_bar(args, None, "bench", "s")):
-        result = bench.run_bench(quick=args.quick)
+    bar = _bar(args, None, "bench", "step")  # its total is known at the first report
+
+    def progress(done: int, total: int) -> None:
+        if bar is not None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+    try:
+        result = bench.run_bench(quick=args.quick, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
     if args.json:
         print(json.dumps(_jsonable(result), indent=2))
     else:

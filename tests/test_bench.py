@@ -12,7 +12,7 @@ import pytest
 
 from pa10ctl.cli import main
 from pa10ctl.errors import InputError
-from pa10ctl.tools import bench
+from pa10ctl.tools import bench, rtb_model
 
 HAS_RTB = importlib.util.find_spec("roboticstoolbox") is not None
 HAS_PROGRAMS = importlib.util.find_spec("pa10ctl.replacement.conversion") is not None
@@ -86,28 +86,6 @@ def test_bench_text_report(capsys: pytest.CaptureFixture[str]) -> None:
     assert "experiment C (RK4, 1 kHz) 3.0x" in text
 
 
-@pytest.mark.skipif(not HAS_RTB, reason="roboticstoolbox-python (pa10ctl[bench]) not installed")
-@pytest.mark.parametrize("name", ["pa10_7c", "pa10"])
-def test_rtb_twin_equals_our_model(load_robot, name: str) -> None:  # type: ignore[no-untyped-def]
-    """The RTB robot built from the same DH/inertia data: M, RNEA, J, J̇q̇ equal to 1e-9.
-
-    For ``pa10`` the RTB keeps S3 as a moving joint held at its lock value 0 (rows dropped).
-    """
-    check = bench.check_rtb(load_robot(name), samples=8, seed=3)
-    assert check.available, check.reason
-    assert check.max_err_M < 1e-9
-    assert check.max_err_rnea < 1e-9
-    assert check.max_err_J < 1e-9
-    assert check.max_err_jdot_qdot < 1e-9
-    assert check.equal
-
-
-def test_rtb_index_maps_locked_joint(load_robot) -> None:  # type: ignore[no-untyped-def]
-    idx, q_full = bench.rtb_index(load_robot("pa10"))
-    assert idx.tolist() == [0, 1, 3, 4, 5, 6]  # S3 (RTB index 2) is the locked joint
-    assert q_full.tolist() == [0.0] * 7
-
-
 def test_recorder_replays_the_controllers_pinocchio_calls(load_robot) -> None:  # type: ignore[no-untyped-def]
     robot = load_robot("pa10")
     original = pin.rnea
@@ -140,9 +118,9 @@ def test_without_rtb_the_bench_says_so_and_goes_on(load_robot, monkeypatch) -> N
     def missing() -> None:
         raise OptionalDependencyMissing("roboticstoolbox-python", "bench")
 
-    monkeypatch.setattr(bench, "_import_rtb", missing)
+    monkeypatch.setattr(rtb_model, "_import_rtb", missing)
     robot = load_robot("pa10")
-    check = bench.check_rtb(robot)
+    check = rtb_model.check_rtb(robot)
     assert not check.available and "pip install 'pa10ctl[bench]'" in check.reason
     cases = bench._controller_cases(robot, None, bench._random_state(robot))
     assert cases
@@ -150,3 +128,15 @@ def test_without_rtb_the_bench_says_so_and_goes_on(load_robot, monkeypatch) -> N
     (only,) = timings.values()
     assert only["rtb_step_us"] is None and only["speedup_vs_rtb"] is None
     assert _positive(only["step_us"]) and _positive(only["floor_us"])
+
+
+def test_run_bench_reports_its_steps_up_to_the_total() -> None:
+    calls: list[tuple[int, int]] = []
+    tiny = bench.BenchSettings(repeats=3, number=5, sim_duration=0.02, passive_duration=0.02,
+                               replace_steps=20)
+    result = bench.run_bench(settings=tiny, scaling_robots=("pa10",),
+                             progress=lambda done, total: calls.append((done, total)))
+    (total,) = {t for _, t in calls}  # one total, known from the first report on
+    # 1 (RTB check, cases) + the timed cases + sim + replace + 1 scaling robot
+    assert total == 1 + len(result["controllers"]) + len(result["reference_steps"]) + 2 + 1
+    assert [d for d, _ in calls] == list(range(1, total + 1))  # every step, rising to the total

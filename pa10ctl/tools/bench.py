@@ -6,7 +6,9 @@ measures, on the 6-DOF ``pa10``:
 * ``controllers.{name}``: one control step of each controller [µs], its *floor* (only the
   Pinocchio calls the step needs, timed back to back in the same run), their ratio, and the same
   step written with the Robotics Toolbox for Python (RTB) on the same robot, built from the same DH
-  and inertial data by :func:`rtb_robot` and shown equal to ours first (:func:`check_rtb`).
+  and inertial data by :func:`~pa10ctl.tools.rtb_model.rtb_robot` and shown equal to ours first
+  (:func:`~pa10ctl.tools.rtb_model.check_rtb`: the peer model has its own module,
+  :mod:`pa10ctl.tools.rtb_model`).
 * ``sim``: real-time factors (simulated time / wall time) of experiment C (RK4, 1 kHz) and of a
   passive fall.
 * ``replace``: robot-program conversion throughput [steps/s].
@@ -41,18 +43,15 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pa10ctl.description import RobotDescription
-from pa10ctl.errors import InputError, OptionalDependencyMissing
+from pa10ctl.errors import InputError
 from pa10ctl.model import Robot, load
-from pa10ctl.spatial import Array, DHConvention
+from pa10ctl.spatial import Array
+from pa10ctl.tools.rtb_model import PinocchioCall, check_rtb, rtb_equivalent, rtb_robot, rtb_state
 
 __all__ = [
     "BenchSettings",
-    "RtbCheck",
     "StepTiming",
-    "check_rtb",
     "machine_info",
-    "rtb_robot",
     "run_bench",
     "time_us",
     "time_us_interleaved",
@@ -110,38 +109,6 @@ class StepTiming:
     rtb_step_us: float | None
     speedup_vs_rtb: float | None
     source: str
-
-
-@dataclass(frozen=True)
-class RtbCheck:
-    """How the RTB model compares with ours at random states (max abs differences).
-
-    Attributes:
-        available: the RTB could be imported and the robot built.
-        reason: why not, when ``available`` is false.
-        version: RTB version string.
-        robot: the pa10ctl robot compared.
-        samples: random states compared.
-        max_err_M: max |M_rtb - M_pin| [kg m^2].
-        max_err_rnea: max |tau_rtb - tau_pin| [N m].
-        max_err_J: max |J_rtb - J_pin| of the tool Jacobian (world axes).
-        max_err_jdot_qdot: max |(J̇ q̇)_rtb - (J̇ q̇)_pin|.
-        equal: every error below ``tol``.
-        tol: the tolerance (1e-9).
-    """
-
-    available: bool
-    reason: str = ""
-    version: str = ""
-    robot: str = ""
-    samples: int = 0
-    max_err_M: float = float("nan")
-    max_err_rnea: float = float("nan")
-    max_err_J: float = float("nan")
-    max_err_jdot_qdot: float = float("nan")
-    equal: bool = False
-    tol: float = 1e-9
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 # -- timing --------------------------------------------------------------------------------
@@ -212,126 +179,6 @@ def machine_info() -> dict[str, Any]:
     except (AttributeError, OSError):
         pass
     return info
-
-
-# -- the Robotics Toolbox twin -------------------------------------------------------------
-def _import_rtb() -> Any:
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            return importlib.import_module("roboticstoolbox")
-    except ImportError as exc:
-        raise OptionalDependencyMissing("roboticstoolbox-python", "bench") from exc
-
-
-def _frame_se3(frame: Any) -> Any:
-    from spatialmath import SE3
-
-    from pa10ctl.spatial import rpy_matrix, transform
-
-    return SE3(transform(rpy_matrix(np.array(frame.rpy)), np.array(frame.xyz)), check=False)
-
-
-def rtb_robot(desc: RobotDescription) -> Any:
-    """The Robotics Toolbox ``DHRobot`` of a description: same DH table, inertias, gravity.
-
-    Locked joints are kept as moving joints (the RTB has no locking); :func:`rtb_index` maps a
-    pa10ctl robot with locked joints onto it. ``RevoluteMDH``/``PrismaticMDH`` links for the
-    modified convention, ``RevoluteDH``/``PrismaticDH`` for the standard one; in both the RTB keeps
-    ``r`` and ``I`` in the same DH link frame as our description. Armature is given as ``Jm`` with
-    ``G = 1`` (reflected inertia ``G^2 Jm``).
-
-    Raises:
-        OptionalDependencyMissing: the RTB is not installed.
-        InputError: the description has rows the RTB's ``DHRobot`` cannot express (fixed rows,
-            branches, mimic joints).
-    """
-    rtb = _import_rtb()
-    links = []
-    for row in desc.joints:
-        if row.type == "fixed" or row.parent is not None or row.mimic is not None:
-            raise InputError(f"robot '{desc.name}'", "a serial DH chain of revolute/prismatic "
-                             "rows for the Robotics Toolbox", f"row '{row.name}' ({row.type})")
-        kw = dict(a=row.a, alpha=row.alpha, m=row.link.mass, r=list(row.link.com),
-                  I=row.link.inertia_matrix(), Jm=row.armature, G=1.0, B=0.0, Tc=[0.0, 0.0],
-                  name=row.name)
-        if desc.dh is DHConvention.MODIFIED:
-            cls = rtb.RevoluteMDH if row.type == "revolute" else rtb.PrismaticMDH
-        else:
-            cls = rtb.RevoluteDH if row.type == "revolute" else rtb.PrismaticDH
-        if row.type == "revolute":
-            kw.update(d=row.d, offset=row.theta_offset)
-        else:
-            kw.update(theta=row.theta_offset, offset=row.d)
-        links.append(cls(**kw))
-    robot = rtb.DHRobot(links, name=desc.name, base=_frame_se3(desc.base),
-                        tool=_frame_se3(desc.tool))
-    robot.gravity = np.array(desc.gravity, dtype=float)
-    return robot
-
-
-def rtb_index(robot: Robot) -> tuple[Array, Array]:
-    """Map pa10ctl's joints onto the RTB model's (all description rows move there).
-
-    Returns:
-        ``(idx, q_full)``: ``idx[k]`` is the RTB index of our joint ``k``; ``q_full`` is the RTB
-        configuration with every locked joint at its lock value and the others 0.
-    """
-    if robot.description is None:
-        raise InputError("robot", "a robot built from a description", robot.name)
-    names = [row.name for row in robot.description.moving_joints]
-    idx = np.array([names.index(n) for n in robot.joint_names], dtype=int)
-    q_full = np.zeros(len(names))
-    for lk in robot.locked:
-        q_full[names.index(lk.name)] = lk.at
-    return idx, q_full
-
-
-def check_rtb(robot: Robot, samples: int = 5, seed: int = 0, tol: float = 1e-9) -> RtbCheck:
-    """Compare the RTB model with ours at random states (M, RNEA, tool J, J̇ q̇).
-
-    Locked joints are held at their lock value with zero velocity and acceleration in the RTB
-    model, and its rows/columns of the locked joints are dropped; what is left must equal the
-    reduced Pinocchio model. Never raises for a missing RTB: the result says so.
-    """
-    try:
-        rtb = _import_rtb()
-        twin = rtb_robot(robot.description) if robot.description is not None else None
-    except (OptionalDependencyMissing, InputError) as exc:
-        return RtbCheck(False, reason=str(exc), robot=robot.name)
-    except Exception as exc:  # noqa: BLE001 - an optional library failing in any way is reported
-        return RtbCheck(False, reason=f"roboticstoolbox failed: {type(exc).__name__}: {exc}",
-                        robot=robot.name)
-    if twin is None:
-        return RtbCheck(False, reason="robot has no description", robot=robot.name)
-    idx, q_full = rtb_index(robot)
-    rng = np.random.default_rng(seed)
-    m, d, fid = robot.model, robot.data, robot.tool_frame_id
-    err = np.zeros(4)
-    for _ in range(samples):
-        q = robot.random_configuration(rng)
-        v = rng.uniform(-1.0, 1.0, robot.nv)
-        a = rng.uniform(-1.0, 1.0, robot.nv)
-        qf, vf, af = q_full.copy(), np.zeros_like(q_full), np.zeros_like(q_full)
-        qf[idx], vf[idx], af[idx] = q, v, a
-        M_pin = pin.crba(m, d, q)
-        M_pin = np.triu(M_pin) + np.triu(M_pin, 1).T
-        tau_pin = pin.rnea(m, d, q, v, a)
-        pin.forwardKinematics(m, d, q, v, np.zeros(robot.nv))
-        pin.computeJointJacobians(m, d, q)
-        pin.updateFramePlacements(m, d)
-        J_pin = pin.getFrameJacobian(m, d, fid, pin.LOCAL_WORLD_ALIGNED)
-        jdqd_pin = pin.getFrameClassicalAcceleration(m, d, fid, pin.LOCAL_WORLD_ALIGNED).vector
-        M_rtb = np.asarray(twin.inertia(qf))[np.ix_(idx, idx)]
-        tau_rtb = np.asarray(twin.rne(qf, vf, af))[idx]
-        J_rtb = np.asarray(twin.jacob0(qf))[:, idx]
-        jdqd_rtb = np.asarray(twin.jacob0_dot(qf, vf)) @ vf
-        err = np.maximum(err, [np.max(np.abs(M_rtb - M_pin)), np.max(np.abs(tau_rtb - tau_pin)),
-                               np.max(np.abs(J_rtb - J_pin)), np.max(np.abs(jdqd_rtb - jdqd_pin))])
-    return RtbCheck(True, version=str(getattr(rtb, "__version__", "")), robot=robot.name,
-                    samples=samples, max_err_M=float(err[0]), max_err_rnea=float(err[1]),
-                    max_err_J=float(err[2]), max_err_jdot_qdot=float(err[3]),
-                    equal=bool(np.all(err < tol)), tol=tol)
 
 
 # -- the cases timed -----------------------------------------------------------------------
@@ -428,16 +275,18 @@ def _generic_cases(robot: Robot, twin: Any | None, s: _State) -> list[_Case]:
 
     alpha, tmp = np.empty(robot.nv), np.empty(robot.nv)
 
-    def lean_step() -> Array:
-        # The same law with scalar gains, in place, B alpha + n in one RNEA: the least Python
-        # around the one Pinocchio call it needs.
+    def lean_alpha() -> Array:
+        # alpha = q̈d + K_D ė + K_P e with scalar gains, in place: the least Python around the
+        # one dynamics call that turns it into B alpha + n
         np.subtract(s.q_des, q, out=alpha)
         np.multiply(alpha, _KP, out=alpha)
         np.subtract(s.v_des, v, out=tmp)
         np.multiply(tmp, _KD, out=tmp)
         np.add(alpha, tmp, out=alpha)
-        np.add(alpha, s.a_des, out=alpha)
-        return pin.rnea(m, d, q, v, alpha)
+        return np.add(alpha, s.a_des, out=alpha)
+
+    def lean_step() -> Array:
+        return pin.rnea(m, d, q, v, lean_alpha())
 
     cases = [
         _Case("computed_torque", ct_step, ct_floor, None, "bench (generic)"),
@@ -446,11 +295,9 @@ def _generic_cases(robot: Robot, twin: Any | None, s: _State) -> list[_Case]:
         _Case("operational_space", os_step, os_floor, None, "bench (generic)"),
     ]
     if twin is not None:
-        idx, q_full = rtb_index(robot)
+        idx, qf, vf = rtb_state(robot, q, v)
         ix = np.ix_(idx, idx)
-        qf, vf = q_full.copy(), np.zeros_like(q_full)
-        qf[idx], vf[idx] = q, v
-        zf = np.zeros_like(q_full)
+        zf = np.zeros_like(qf)
 
         def ct_rtb() -> Array:
             M = np.asarray(twin.inertia(qf))[ix]
@@ -468,14 +315,8 @@ def _generic_cases(robot: Robot, twin: Any | None, s: _State) -> list[_Case]:
             return _os_law(M, n, J0[:, idx], jdqd, oMf)
 
         def lean_rtb() -> Array:
-            np.subtract(s.q_des, q, out=alpha)
-            np.multiply(alpha, _KP, out=alpha)
-            np.subtract(s.v_des, v, out=tmp)
-            np.multiply(tmp, _KD, out=tmp)
-            np.add(alpha, tmp, out=alpha)
-            np.add(alpha, s.a_des, out=alpha)
-            af = np.zeros_like(q_full)
-            af[idx] = alpha
+            af = np.zeros_like(qf)
+            af[idx] = lean_alpha()
             return np.asarray(twin.rne(qf, vf, af))[idx]
 
         cases[0].rtb_step = ct_rtb
@@ -493,7 +334,7 @@ class _PinRecorder:
     """
 
     def __init__(self) -> None:
-        self.calls: list[tuple[str, Callable[..., Any], tuple[Any, ...], dict[str, Any]]] = []
+        self.calls: list[PinocchioCall] = []
         self._saved: dict[str, Any] = {}
         self._depth = 0
 
@@ -535,64 +376,6 @@ class _PinRecorder:
         """Names of the recorded calls, in call order."""
         return [name for name, *_ in self.calls]
 
-
-# Pinocchio call -> the quantity the RTB must compute instead (one RTB call per quantity and
-# step for kinematics; one per call for dynamics). Calls not listed (log3, difference, ...) are
-# not dynamics; the RTB step keeps them at their Pinocchio cost.
-_RTB_KINEMATICS = {
-    "forwardKinematics": "fkine", "framesForwardKinematics": "fkine",
-    "updateFramePlacement": "fkine", "updateFramePlacements": "fkine",
-    "computeJointJacobians": "jacob0", "computeFrameJacobian": "jacob0",
-    "getFrameJacobian": "jacob0", "getFrameVelocity": "jacob0",
-    "getFrameClassicalAcceleration": "jacob0_dot", "getFrameAcceleration": "jacob0_dot",
-    "computeJointJacobiansTimeVariation": "jacob0_dot", "getFrameJacobianTimeVariation":
-    "jacob0_dot",
-}
-_RTB_DYNAMICS = {
-    "rnea": "rne", "nonLinearEffects": "rne_nle", "crba": "inertia",
-    "computeGeneralizedGravity": "gravload", "computeCoriolisMatrix": "coriolis",
-    "computeMinverse": "inertia_inv", "aba": "accel", "computeAllTerms": "all_terms",
-}
-
-
-def _rtb_calls(names: list[str], twin: Any, robot: Robot, q: Array, v: Array,
-               recorder: _PinRecorder) -> Callable[[], None]:
-    """The RTB equivalent of a recorded list of Pinocchio calls, as one callable."""
-    idx, q_full = rtb_index(robot)
-    qf, vf = q_full.copy(), np.zeros_like(q_full)
-    qf[idx], vf[idx] = q, v
-    zf = np.zeros_like(q_full)
-    ops: dict[str, Callable[[], object]] = {
-        "fkine": lambda: twin.fkine(qf),
-        "jacob0": lambda: twin.jacob0(qf),
-        "jacob0_dot": lambda: twin.jacob0_dot(qf, vf) @ vf,
-        "rne": lambda: twin.rne(qf, vf, zf),
-        "rne_nle": lambda: twin.rne(qf, vf, zf),
-        "inertia": lambda: twin.inertia(qf),
-        "gravload": lambda: twin.gravload(qf),
-        "coriolis": lambda: twin.coriolis(qf, vf),
-        "inertia_inv": lambda: np.linalg.inv(twin.inertia(qf)),
-        "accel": lambda: twin.accel(qf, vf, zf),
-        "all_terms": lambda: (twin.inertia(qf), twin.rne(qf, vf, zf), twin.jacob0(qf)),
-    }
-    todo: list[Callable[..., object]] = []
-    kin_done: set[str] = set()
-    for name, fn, args, kwargs in recorder.calls:
-        if name in _RTB_KINEMATICS:
-            kind = _RTB_KINEMATICS[name]
-            if kind not in kin_done:
-                kin_done.add(kind)
-                todo.append(ops[kind])
-        elif name in _RTB_DYNAMICS:
-            todo.append(ops[_RTB_DYNAMICS[name]])
-        else:
-            todo.append(lambda fn=fn, args=args, kwargs=kwargs: fn(*args, **kwargs))
-
-    def calls() -> None:
-        for op in todo:
-            op()
-
-    return calls
 
 
 def _start_configuration(robot: Robot) -> Array:
@@ -715,7 +498,7 @@ def _controller_cases(robot: Robot, twin: Any | None, s: _State) -> list[_Case] 
                          rec.names, native_step=native_step, native_floor=native_floor,
                          python_call=python_call)
         if twin is not None:
-            case.rtb_calls = _rtb_calls(rec.names, twin, robot, q, v, rec)
+            case.rtb_calls = rtb_equivalent(rec.calls, twin, robot, q, v)
         cases.append(case)
     return cases
 
@@ -923,7 +706,9 @@ def _scaling_controllers(robot: Robot, q: Array, v: Array, q_des: Array,
     return out
 
 
-def _scaling_figures(st: BenchSettings, names: tuple[str, ...]) -> dict[str, Any]:
+def _scaling_figures(st: BenchSettings, names: tuple[str, ...],
+                     done: Callable[[], None] = lambda: None) -> dict[str, Any]:
+    """The DOF-scaling table, one row per robot (``done()`` after each)."""
     out: dict[str, Any] = {}
     rng = np.random.default_rng(1)
     for name in names:
@@ -931,18 +716,24 @@ def _scaling_figures(st: BenchSettings, names: tuple[str, ...]) -> dict[str, Any
             warnings.simplefilter("ignore")
             robot = load(name)
         out[name] = _scaling_row(robot, st, rng)
+        done()
     return out
 
 
 # -- the whole bench -----------------------------------------------------------------------
 def run_bench(quick: bool = False, settings: BenchSettings | None = None,
-              scaling_robots: tuple[str, ...] = SCALING_ROBOTS) -> dict[str, Any]:
+              scaling_robots: tuple[str, ...] = SCALING_ROBOTS,
+              progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
     """Measure every figure; returns a JSON-ready dict (see the module docstring for keys).
 
     Args:
         quick: fewer repetitions and shorter simulations (whole bench under ~20 s).
         settings: explicit settings (overrides ``quick``).
         scaling_robots: robots of the DOF-scaling table.
+        progress: called as ``progress(done, total)`` after each step of the bench (the RTB
+            check and the cases, each timed case, the simulations, the conversion, each
+            scaling robot); ``total`` is the same in every call and the last call has
+            ``done == total``.
     """
     st = settings or (BenchSettings.quick() if quick else BenchSettings())
     with warnings.catch_warnings():
@@ -953,8 +744,15 @@ def run_bench(quick: bool = False, settings: BenchSettings | None = None,
     s = _random_state(robot)
     generic = _generic_cases(robot, twin, s)
     cases = _controller_cases(robot, twin, s) or generic
-    controllers = _time_cases(cases, st)
-    reference = _time_cases(generic, st) if cases is not generic else {}
+    references = generic if cases is not generic else []
+    steps = _Steps(1 + len(cases) + len(references) + 2 + len(scaling_robots), progress)
+    steps.done()
+    controllers = _time_cases(cases, st, steps.done)
+    reference = _time_cases(references, st, steps.done)
+    sim = _sim_figures(robot, st)
+    steps.done()
+    replace = _replace_figures(st)
+    steps.done()
     return {
         "machine": machine_info(),
         "settings": {**asdict(st), "quick": quick},
@@ -962,14 +760,29 @@ def run_bench(quick: bool = False, settings: BenchSettings | None = None,
         "rtb": asdict(check),
         "controllers": controllers,
         "reference_steps": reference,
-        "sim": _sim_figures(robot, st),
-        "replace": _replace_figures(st),
-        "scaling": _scaling_figures(st, scaling_robots),
+        "sim": sim,
+        "replace": replace,
+        "scaling": _scaling_figures(st, scaling_robots, steps.done),
     }
 
 
-def _time_cases(cases: list[_Case], st: BenchSettings) -> dict[str, Any]:
-    """Step, floor and RTB timings of each case."""
+class _Steps:
+    """Counts the finished steps of the bench and reports them to a ``progress`` callback."""
+
+    def __init__(self, total: int, progress: Callable[[int, int], None] | None) -> None:
+        self.total = total
+        self.count = 0
+        self.progress = progress
+
+    def done(self) -> None:
+        self.count += 1
+        if self.progress is not None:
+            self.progress(self.count, self.total)
+
+
+def _time_cases(cases: list[_Case], st: BenchSettings,
+                done: Callable[[], None] = lambda: None) -> dict[str, Any]:
+    """Step, floor and RTB timings of each case (``done()`` after each)."""
     controllers: dict[str, Any] = {}
     for case in cases:
         step, floor = time_us_interleaved([case.step, case.floor], st.repeats, st.number)
@@ -1006,6 +819,7 @@ def _time_cases(cases: list[_Case], st: BenchSettings) -> dict[str, Any]:
         if case.calls:
             timing["pinocchio_calls"] = case.calls
         controllers[case.name] = timing
+        done()
     return controllers
 
 
