@@ -128,6 +128,8 @@ def _scheduler(text: str) -> str:
     return text
 
 
+ROBOT_HELP = "pa10, pa10_7c, ux150, bx100l, a .toml/.urdf path, or an example-robot-data name"
+"""What a ``robot`` argument accepts (the robot commands and ``view``)."""
 MAX_SKEW_SAMPLES = 100_000
 """``skew --samples`` bound (about 1 ms per state for the PA10)."""
 MAX_SEED = 2**64 - 1
@@ -912,41 +914,42 @@ def get_argument_parser() -> argparse.ArgumentParser:
                    help="output MJCF file (.xml) (default: none, required)")
     p.set_defaults(func=cmd_mjcf)
 
-    robot_help = "pa10, pa10_7c, ux150, bx100l, a .toml/.urdf path, or an example-robot-data name"
-    p = add("fk", "pose of the tool frame (position [m], ZYZ angles, rotation) in the base frame")
-    p.add_argument("robot", help=robot_help)
+    def add_on_robot(name: str, help: str, json_help: str,
+                     thesis: bool = False) -> argparse.ArgumentParser:
+        """A subcommand on one robot: its ``robot`` argument, ``--deg``, ``--json`` and, for the
+        PA10's thesis frames, ``--thesis``."""
+        p = add(name, help)
+        p.add_argument("robot", help=ROBOT_HELP)
+        p.add_argument("--deg", action="store_true", help="angles in degrees")
+        if thesis:
+            p.add_argument("--thesis", action="store_true",
+                           help="thesis angles theta1..theta6 and frames {0} -> {6} (pa10)")
+        p.add_argument("--json", action="store_true", help=json_help)
+        return p
+
+    p = add_on_robot("fk", "pose of the tool frame (position [m], ZYZ angles, rotation) in the "
+                     "base frame", "print JSON (angles as given)", thesis=True)
     p.add_argument("q", nargs="+", type=number, metavar="Q",
                    help="joint values, one per joint [rad or m; deg with --deg]")
-    p.add_argument("--deg", action="store_true", help="angles in degrees")
-    p.add_argument("--thesis", action="store_true",
-                   help="thesis angles theta1..theta6 and frames {0} -> {6} (pa10)")
-    p.add_argument("--json", action="store_true", help="print JSON (angles as given)")
     p.set_defaults(func=cmd_fk)
 
-    p = add("ik", "all analytic IK solutions (PA10)")
-    p.add_argument("robot", help=robot_help)
+    p = add_on_robot("ik", "all analytic IK solutions (PA10)", "print JSON (angles as given)",
+                     thesis=True)
     p.add_argument("--xyz", nargs=3, type=number, required=True, metavar=("X", "Y", "Z"),
                    help="position [m] (default: none, required)")
     p.add_argument("--zyz", nargs=3, type=number, required=True, metavar=("A", "B", "C"),
                    help="ZYZ Euler angles [rad; deg with --deg] (default: none, required)")
-    p.add_argument("--deg", action="store_true", help="angles in degrees")
-    p.add_argument("--thesis", action="store_true",
-                   help="thesis frames {0} -> {6} and angles theta1..theta6")
-    p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_ik)
 
-    p = add("dynamics", "M, C, g and nle = C v + g at a state")
-    p.add_argument("robot", help=robot_help)
+    p = add_on_robot("dynamics", "M, C, g and nle = C v + g at a state", "print JSON (SI units)")
     p.add_argument("q", nargs="+", type=number, metavar="Q",
                    help="joint values [rad or m; deg with --deg]")
     p.add_argument("--v", nargs="+", type=number, metavar="V",
                    help="joint velocities [rad/s or m/s; deg/s with --deg] (default: 0)")
-    p.add_argument("--deg", action="store_true", help="angles in degrees")
-    p.add_argument("--json", action="store_true", help="print JSON (SI units)")
     p.set_defaults(func=cmd_dynamics)
 
     p = add("skew", "max |N + N^T| with N = Mdot - 2C over random states")
-    p.add_argument("robot", help=robot_help)
+    p.add_argument("robot", help=ROBOT_HELP)
     p.add_argument("--samples", type=_integer(1, MAX_SKEW_SAMPLES), default=100,
                    help="number of random states")
     p.add_argument("--seed", type=seed, default=0, help="random seed (an integer >= 0)")
@@ -1062,7 +1065,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_sweep)
 
     p = add("view", "live Meshcat viewer of a robot, or --html FILE for a page")
-    p.add_argument("robot", help=robot_help)
+    p.add_argument("robot", help=ROBOT_HELP)
     p.add_argument("q", nargs="*", type=number, metavar="Q",
                    help="joint values [rad or m; deg with --deg] (default: the neutral "
                         "configuration)")

@@ -420,3 +420,16 @@ def test_the_thesis_bands_are_those_of_the_thesis_runs_only() -> None:
     other = experiments.experiment_a(20.0, 6.0, duration=0.05).summary
     assert thesis["thesis_error_band_rad"] == [-5e-4, 1e-3]
     assert other["thesis_error_band_rad"] is None
+
+
+def test_the_package_exports_every_name_its_modules_export() -> None:
+    from pa10ctl import experiments
+    from pa10ctl.experiments import results, scenarios, setting, stability
+
+    names = [*results.__all__, *scenarios.__all__, *setting.__all__, *stability.__all__]
+    assert experiments.__all__ == names and len(set(names)) == len(names)
+    for module in (results, scenarios, setting, stability):
+        for name in module.__all__:
+            assert getattr(experiments, name) is getattr(module, name), name
+    public = {n for n in vars(experiments) if not n.startswith("_")}
+    assert public - set(names) == {"results", "scenarios", "setting", "stability"}

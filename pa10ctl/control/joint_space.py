@@ -4,17 +4,21 @@ A joint-space controller follows a joint trajectory (:class:`~pa10ctl.trajectory
 :class:`~pa10ctl.trajectory.JointViaPoints`) or holds a constant configuration. Each step,
 :meth:`JointSpaceController.track` evaluates the reference in place and writes the errors
 ``e = q_d - q`` [rad] (on the configuration manifold) and ``e' = qdot_d - qdot`` [rad/s] into
-preallocated buffers; the concrete controller turns them into a torque.
+preallocated buffers; the concrete controller turns them into a torque. A shipped controller
+names its compiled twin in :meth:`JointSpaceController._native_law`.
 """
 
 from __future__ import annotations
 
 from abc import abstractmethod
+from typing import Any
 
 import numpy as np
 
+from pa10ctl import native
 from pa10ctl.control.base import Array, Controller, check_joint_trajectory
 from pa10ctl.model import Robot
+from pa10ctl.native import twins
 from pa10ctl.trajectory import JointPolynomial, JointReference, JointViaPoints
 
 __all__ = ["JointSpaceController", "JointTarget"]
@@ -49,6 +53,22 @@ class JointSpaceController(Controller):
         self._e = np.zeros(self.nv)
         self._de = np.zeros(self.nv)
         self._tmp = np.zeros(self.nv)
+
+    def _native_twin(self) -> Any:
+        """The compiled law of a class that defines its own :meth:`_native_law` (a user's
+        subclass may override the Python law: it runs that), on a reference the core represents.
+        """
+        if "_native_law" not in vars(type(self)):
+            return None
+        ref = twins.joint_reference(self)
+        if ref is None:
+            return None
+        return self._native_law(native.core(), native.native_model(self.robot), ref)
+
+    def _native_law(self, core: Any, model: Any, ref: Any) -> Any:
+        """The native twin built from the compiled ``core``, its ``model`` and reference ``ref``
+        (None: no twin; the shipped laws return their class of :mod:`pa10ctl.native`)."""
+        return None
 
     def compute(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
         """The torque [N m] for time ``t`` [s]: the native law, or :meth:`python_step`."""

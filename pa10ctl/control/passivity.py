@@ -13,11 +13,9 @@ from typing import Any
 
 import pinocchio as pin
 
-from pa10ctl import native
 from pa10ctl.control.base import Array, gain_matrix
 from pa10ctl.control.joint_space import JointSpaceController, JointTarget
 from pa10ctl.model import Robot
-from pa10ctl.native import twins
 
 __all__ = ["SlotineLi"]
 
@@ -38,15 +36,8 @@ class SlotineLi(JointSpaceController):
         self.kd = gain_matrix(kd, self.nv, "kd")
         self._attach_native()
 
-    def _native_twin(self) -> Any:
-        """The compiled law (this class only: a subclass may override the Python one)."""
-        if type(self) is not SlotineLi:
-            return None
-        ref = twins.joint_reference(self)
-        if ref is None:
-            return None
-        model = native.native_model(self.robot)
-        return native.core().SlotineLi(model, ref, self.lam, self.kd)
+    def _native_law(self, core: Any, model: Any, ref: Any) -> Any:
+        return core.SlotineLi(model, ref, self.lam, self.kd)
 
     def python_step(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
         """Slotine–Li torque for time ``t`` [s]."""

@@ -11,9 +11,14 @@
   (all files of a run or none).
 """
 
+# ruff: noqa: F401  (the imports below are the package's re-exports; ruff cannot read an
+# __all__ built from the modules' own lists)
+from pa10ctl.experiments import results, scenarios, setting, stability
 from pa10ctl.experiments.results import (
+    THESIS_FIGURES,
     ExperimentResult,
     summary_json,
+    thesis_figures,
     write_result,
     write_stability,
     write_viewer,
@@ -34,12 +39,17 @@ from pa10ctl.experiments.setting import (
     DEFAULT_DELTA_DEG,
     DEFAULT_MD,
     SETTING,
+    SETTING_FILE,
     THESIS_DT,
     THESIS_DURATION,
     THESIS_FORCE_FULL,
     THESIS_FORCE_START,
     THESIS_LINE_DZ,
     THESIS_START_DEG,
+    CartesianRun,
+    Cooperative,
+    GainRun,
+    JointRun,
     Setting,
     read_setting,
     shoulder_offset,
@@ -62,47 +72,9 @@ from pa10ctl.experiments.stability import (
     stability_map,
 )
 
-__all__ = [
-    "DEFAULT_DELTA_DEG",
-    "DEFAULT_MD",
-    "DEFAULT_STABILITY_CHECKS",
-    "EXPERIMENTS",
-    "SETTING",
-    "THESIS_DT",
-    "THESIS_DURATION",
-    "THESIS_FORCE_FULL",
-    "THESIS_FORCE_START",
-    "THESIS_LINE_DZ",
-    "THESIS_START_DEG",
-    "AdmittanceLoop",
-    "ExperimentResult",
-    "Setting",
-    "StabilityCheck",
-    "StabilityMap",
-    "StabilityParameter",
-    "cartesian_mobility",
-    "cooperative",
-    "demo",
-    "experiment_a",
-    "experiment_b",
-    "experiment_c",
-    "format_stability",
-    "format_summary",
-    "impedance_ode",
-    "model_difference",
-    "read_setting",
-    "run",
-    "save_stability_plots",
-    "shoulder_offset",
-    "simulate_stability_point",
-    "stability_checks_figure",
-    "stability_figure",
-    "stability_map",
-    "summary_json",
-    "thesis_line",
-    "thesis_robot",
-    "thesis_start",
-    "write_result",
-    "write_stability",
-    "write_viewer",
-]
+# the package exports what its modules export: each module's __all__ is the one list of names
+__all__: list[str] = []
+__all__ += results.__all__
+__all__ += scenarios.__all__
+__all__ += setting.__all__
+__all__ += stability.__all__

@@ -55,14 +55,7 @@ from pa10ctl.control import (
 from pa10ctl.errors import InputError
 from pa10ctl.experiments.results import ExperimentResult, write_result
 from pa10ctl.experiments.setting import (
-    DEFAULT_DELTA_DEG,
-    DEFAULT_MD,
     SETTING,
-    THESIS_DT,
-    THESIS_DURATION,
-    THESIS_FORCE_FULL,
-    THESIS_FORCE_START,
-    THESIS_START_DEG,
     shoulder_offset,
     thesis_line,
     thesis_robot,
@@ -229,9 +222,9 @@ def _settings(**kw: Any) -> dict[str, Any]:
 # -- the experiments --------------------------------------------------------------------------
 def experiment_a(
     kp: float = _A.kp, kd: float = _A.kd, *, robot: Robot | str = "pa10",
-    duration: float = THESIS_DURATION, dt: float = THESIS_DT, control_dt: float = THESIS_DT,
+    duration: float = SETTING.duration, dt: float = SETTING.dt, control_dt: float = SETTING.dt,
     integrator: Integrator = "rk4", law: TimeLaw = SETTING.joint_law,
-    delta_deg: float = DEFAULT_DELTA_DEG, initial_error: float = 0.0,
+    delta_deg: float = SETTING.joint_delta_deg, initial_error: float = 0.0,
     torque_limit: object = None, progress: Callable[[float], None] | None = None,
     controller_robot: Robot | None = None, plant: str = "pinocchio",
 ) -> ExperimentResult:
@@ -241,10 +234,8 @@ def experiment_a(
         kp, kd: K_P [1/s^2], K_D [1/s] (scalars as in the thesis).
         delta_deg: the motion of every joint [deg].
         initial_error: offset [rad] added to every joint of the start state.
-        controller_robot: the model the controller is built on (e.g. with wrong inertial
-            parameters, :func:`pa10ctl.tools.sweep.perturb_inertia`); the simulated plant stays
-            ``robot``. ``None``: the same robot (an exact model). The summary's
-            ``controller_model`` says by how much they differ (:func:`model_difference`).
+        controller_robot: the model the controller is built on (``None``: ``robot``, an exact
+            model); see the module docstring.
         Other arguments: as :func:`pa10ctl.simulation.simulate`.
     """
     r = thesis_robot(robot)
@@ -263,7 +254,7 @@ def experiment_a(
         "experiment": "A: joint-space inverse dynamics (thesis §4.1)",
         "settings": _settings(kp=kp, kd=kd, law=law, delta_deg=delta_deg, duration=duration,
                               dt=dt, control_dt=control_dt, integrator=integrator,
-                              initial_error=initial_error, start_theta_deg=THESIS_START_DEG,
+                              initial_error=initial_error, start_theta_deg=SETTING.start_theta_deg,
                               plant=plant),
         "max_abs_joint_error_rad": err.max(axis=0).tolist(),
         "max_abs_joint_error_all_rad": float(err.max()),
@@ -291,8 +282,8 @@ def _cartesian_run(
 def experiment_b(
     kp: float = _B.kp, kd: float = _B.kd, *, robot: Robot | str = "pa10",
     law: TimeLaw = SETTING.line_law, orientation: str = "zyz", damping: float = 0.0,
-    damping_threshold: float = 0.04, duration: float = THESIS_DURATION, dt: float = THESIS_DT,
-    control_dt: float = THESIS_DT, integrator: Integrator = "rk4", torque_limit: object = None,
+    damping_threshold: float = 0.04, duration: float = SETTING.duration, dt: float = SETTING.dt,
+    control_dt: float = SETTING.dt, integrator: Integrator = "rk4", torque_limit: object = None,
     progress: Callable[[float], None] | None = None, controller_robot: Robot | None = None,
     plant: str = "pinocchio",
 ) -> ExperimentResult:
@@ -303,10 +294,8 @@ def experiment_b(
         law: time law of the line.
         orientation: ``"zyz"`` (thesis) or ``"log"``.
         damping, damping_threshold: DLS (0 = the thesis' exact inverse).
-        controller_robot: the model the controller is built on (e.g. with wrong inertial
-            parameters, :func:`pa10ctl.tools.sweep.perturb_inertia`); the simulated plant stays
-            ``robot``. ``None``: the same robot (an exact model). The summary's
-            ``controller_model`` says by how much they differ (:func:`model_difference`).
+        controller_robot: the model the controller is built on (``None``: ``robot``, an exact
+            model); see the module docstring.
     """
     r = thesis_robot(robot)
     cr = _controller_model(r, controller_robot)
@@ -332,12 +321,12 @@ def experiment_b(
 
 
 def experiment_c(
-    force: float = SETTING.forces[0], *, md: float = DEFAULT_MD, kp: float = SETTING.impedance_kp,
+    force: float = SETTING.forces[0], *, md: float = SETTING.md, kp: float = SETTING.impedance_kp,
     kd: float = SETTING.impedance_kd, robot: Robot | str = "pa10", force_measurement: bool = True,
     law: TimeLaw = SETTING.line_law,
     orientation: str = "zyz", damping: float = 0.0, damping_threshold: float = 0.04,
     hold: float = 0.0, noise: float = 0.0, cutoff: float | None = None,
-    duration: float = THESIS_DURATION, dt: float = THESIS_DT, control_dt: float = THESIS_DT,
+    duration: float = SETTING.duration, dt: float = SETTING.dt, control_dt: float = SETTING.dt,
     integrator: Integrator = "rk4", torque_limit: object = None,
     progress: Callable[[float], None] | None = None, controller_robot: Robot | None = None,
     plant: str = "pinocchio",
@@ -350,10 +339,8 @@ def experiment_c(
         force_measurement: thesis eqs. 2.48/2.49 (True) or eq. 2.42 (False).
         hold: extra time [s] after ``duration`` with the force and the end point held.
         noise, cutoff: force-sensor noise [N] and low-pass cutoff [Hz] (default ideal).
-        controller_robot: the model the controller is built on (e.g. with wrong inertial
-            parameters, :func:`pa10ctl.tools.sweep.perturb_inertia`); the simulated plant stays
-            ``robot``. ``None``: the same robot (an exact model). The summary's
-            ``controller_model`` says by how much they differ (:func:`model_difference`).
+        controller_robot: the model the controller is built on (``None``: ``robot``, an exact
+            model); see the module docstring.
     """
     r = thesis_robot(robot)
     cr = _controller_model(r, controller_robot)
@@ -361,13 +348,13 @@ def experiment_c(
                      force_measurement=force_measurement,
                      orientation=orientation,  # type: ignore[arg-type]
                      damping=damping, damping_threshold=damping_threshold)
-    env = PrescribedForce([force, 0.0, 0.0], THESIS_FORCE_START, THESIS_FORCE_FULL)
+    env = PrescribedForce([force, 0.0, 0.0], SETTING.force_start, SETTING.force_full)
     sensor = ForceSensor(noise, cutoff) if (noise > 0.0 or cutoff is not None) else None
     log, wall = _cartesian_run("impedance", ctrl, r, duration + hold, dt, control_dt,
                                integrator, torque_limit, progress, env, sensor, plant)
     e = log.tool_position_des - log.tool_position
     ode = impedance_ode(md, kd, kp, lambda s: force * env.ramp(s), log.t)
-    k5 = int(np.argmin(np.abs(log.t - THESIS_FORCE_FULL)))
+    k5 = int(np.argmin(np.abs(log.t - SETTING.force_full)))
     summary = {
         "experiment": "C: impedance control with force measurement (thesis §4.3)"
         if force_measurement else "C': impedance control without force measurement (eq. 2.42)",
@@ -396,8 +383,8 @@ def cooperative(
     move_time: float = _COOP.move_time, duration: float = _COOP.duration,
     human_stiffness: float = _COOP.human_stiffness, human_damping: float = _COOP.human_damping,
     ma: float = _COOP.ma, da: float = _COOP.da, da_high: float = _COOP.da_high,
-    da_low: float = _COOP.da_low, speed_scale: float = _COOP.speed_scale, dt: float = THESIS_DT,
-    control_dt: float = THESIS_DT, integrator: Integrator = "rk4",
+    da_low: float = _COOP.da_low, speed_scale: float = _COOP.speed_scale, dt: float = SETTING.dt,
+    control_dt: float = SETTING.dt, integrator: Integrator = "rk4",
     progress: Callable[[float], None] | None = None, controller_robot: Robot | None = None,
     plant: str = "pinocchio",
 ) -> ExperimentResult:
@@ -410,10 +397,8 @@ def cooperative(
     the Ikeura–Inooka-style variable damping from ``da_high`` to ``da_low``.
 
     Args:
-        controller_robot: the model the controller is built on (e.g. with wrong inertial
-            parameters, :func:`pa10ctl.tools.sweep.perturb_inertia`); the simulated plant stays
-            ``robot``. ``None``: the same robot (an exact model). The summary's
-            ``controller_model`` says by how much they differ (:func:`model_difference`).
+        controller_robot: the model the controller is built on (``None``: ``robot``, an exact
+            model); see the module docstring.
     """
     r = thesis_robot(robot)
     hold = thesis_line(r, SETTING.line_law, 1.0)

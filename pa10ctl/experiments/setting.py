@@ -49,6 +49,7 @@ __all__ = [
     "THESIS_START_DEG",
     "CartesianRun",
     "Cooperative",
+    "GainRun",
     "JointRun",
     "Setting",
     "read_setting",
@@ -63,30 +64,36 @@ SETTING_FILE = Path(__file__).resolve().with_name("setting.toml")
 
 
 @dataclass(frozen=True)
-class JointRun:
-    """A gain pair of thesis experiment A and the joint error band of its figures.
+class GainRun:
+    """A gain pair the thesis ran an experiment with.
 
     Attributes:
         kp, kd: K_P [1/s^2], K_D [1/s].
-        error_band: (lowest, highest) joint error q_d - q of the thesis' figures [rad].
     """
 
     kp: float
     kd: float
+
+
+@dataclass(frozen=True)
+class JointRun(GainRun):
+    """A run of thesis experiment A, with the joint error band of its figures.
+
+    Attributes:
+        error_band: (lowest, highest) joint error q_d - q of the thesis' figures [rad].
+    """
+
     error_band: tuple[float, float]
 
 
 @dataclass(frozen=True)
-class CartesianRun:
-    """A gain pair of thesis experiment B and the largest tool position errors of its figures.
+class CartesianRun(GainRun):
+    """A run of thesis experiment B, with the largest tool position errors of its figures.
 
     Attributes:
-        kp, kd: K_P [1/s^2], K_D [1/s].
         max_abs_error: axis (``"x"``, ``"z"``) -> largest |p_d - p| of the thesis [m].
     """
 
-    kp: float
-    kd: float
     max_abs_error: Mapping[str, float]
 
 

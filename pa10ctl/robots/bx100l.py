@@ -18,15 +18,20 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
-from functools import cache
 from typing import NamedTuple
 
 import numpy as np
 
-from pa10ctl.description import RobotDescription, load_description
-from pa10ctl.errors import DescriptionError, InputError
+from pa10ctl.description import RobotDescription
+from pa10ctl.errors import InputError
 from pa10ctl.poses import dh_matrices
-from pa10ctl.robots.kawasaki import IKSolutions, SphericalWristArm, as_steps, as_transforms
+from pa10ctl.robots.kawasaki import (
+    IKSolutions,
+    SphericalWristArm,
+    as_steps,
+    as_transforms,
+    geometry_rows,
+)
 from pa10ctl.support.arrays import Array
 
 __all__ = ["BX100LGeometry", "BX100LKinematics", "ThesisIK", "IKSolutions", "kinematics",
@@ -74,12 +79,7 @@ class BX100LGeometry:
     def from_description(cls, desc: RobotDescription) -> BX100LGeometry:
         """Read the constants; the rows must be those of ``bx100l.toml``."""
         names = ("JT1", "JT2", "JT3", "JT3B", "JT4", "JT5", "JT5B", "JT6")
-        try:
-            r = {n: desc.joint(n) for n in names}
-        except DescriptionError as exc:
-            raise DescriptionError(desc.file, None, None,
-                                   f"not a BX100L-type description (rows {', '.join(names)}): {exc}"
-                                   ) from None
+        r = geometry_rows(desc, names, "BX100L")
         moving = ("JT1", "JT2", "JT3", "JT4", "JT5", "JT6")
         return cls(
             d1=r["JT1"].d, a1=r["JT1"].a, a2=r["JT2"].a, a3=r["JT3"].a, d3=r["JT3B"].d,
@@ -90,16 +90,14 @@ class BX100LGeometry:
         )
 
 
-class BX100LKinematics(SphericalWristArm):
+class BX100LKinematics(SphericalWristArm[BX100LGeometry]):
     """Closed-form kinematics of a BX100L-type arm (see the module docstring)."""
 
     name = "bx100l"
+    geometry_type = BX100LGeometry
     branches = ALL_BRANCHES
     #: Arm branch used when converting to this robot: the thesis' theta1 and JMV1 root.
     default_arm = "front JMV1"
-
-    def __init__(self, geometry: BX100LGeometry) -> None:
-        self.g = geometry
 
     # -- forward ----------------------------------------------------------------------------
     def _rows(self, q: Array) -> list[Array]:
@@ -205,14 +203,6 @@ class BX100LKinematics(SphericalWristArm):
         return self._all_branches(arms(), T, ALL_BRANCHES)
 
 
-@cache
-def _default() -> BX100LKinematics:
-    from pa10ctl.model import ROBOTS_DIR
-
-    return BX100LKinematics(BX100LGeometry.from_description(
-        load_description(ROBOTS_DIR / "bx100l.toml")))
-
-
 def kinematics(desc: RobotDescription | None = None) -> BX100LKinematics:
     """Closed forms for ``desc`` (default: the shipped ``bx100l.toml``)."""
-    return _default() if desc is None else BX100LKinematics(BX100LGeometry.from_description(desc))
+    return BX100LKinematics.of(desc)

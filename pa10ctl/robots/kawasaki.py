@@ -8,11 +8,13 @@ rows through ``_rows``; everything is vectorised over program steps ``(N, ...)``
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import Any, NamedTuple
+from functools import cache
+from typing import Any, ClassVar, Generic, NamedTuple, Protocol, TypeVar
 
 import numpy as np
 
-from pa10ctl.errors import InputError
+from pa10ctl.description import JointRow, RobotDescription, load_description
+from pa10ctl.errors import DescriptionError, InputError
 from pa10ctl.poses import rot_z_batch, zyz_wrist
 from pa10ctl.support.arrays import Array
 
@@ -67,14 +69,57 @@ def as_transforms(T: Array, argument: str) -> Array:
     return arr.reshape(-1, 4, 4)
 
 
-class SphericalWristArm:
+def geometry_rows(desc: RobotDescription, names: tuple[str, ...], kind: str
+                  ) -> dict[str, JointRow]:
+    """The rows ``names`` of a description, by name, for reading a ``kind`` arm's geometry.
+
+    Raises:
+        DescriptionError: a row is missing (the description is not of that kind).
+    """
+    try:
+        return {n: desc.joint(n) for n in names}
+    except DescriptionError as exc:
+        raise DescriptionError(desc.file, None, None,
+                               f"not a {kind}-type description (rows {', '.join(names)}): {exc}"
+                               ) from None
+
+
+class ArmGeometry(Protocol):
+    """What the shared chain reads from an arm's geometry."""
+
+    @property
+    def offsets(self) -> tuple[float, ...]:
+        """The six program-to-DH angle offsets [rad]."""
+
+
+_G = TypeVar("_G", bound=ArmGeometry)
+_Arm = TypeVar("_Arm", bound="SphericalWristArm[Any]")
+
+
+class SphericalWristArm(Generic[_G]):
     """Forward chain shared by the Kawasaki arms.
 
-    Subclasses set ``g`` (their geometry, with ``offsets``: the six program-to-DH angle offsets
-    [rad]) and implement ``_rows(q) -> list of (N, 4, 4)`` link matrices up to frame 5B.
+    Subclasses set ``name`` (that of the shipped description, ``robots/<name>.toml``) and
+    ``geometry_type`` (their geometry, read by its ``from_description(desc)``, with ``offsets``:
+    the six program-to-DH angle offsets [rad]) and implement ``_rows(q) -> list of (N, 4, 4)``
+    link matrices up to frame 5B.
+
+    Args:
+        geometry: the arm's constants [m], [rad].
     """
 
-    g: Any
+    name: str
+    geometry_type: ClassVar[Any]
+
+    def __init__(self, geometry: _G) -> None:
+        self.g = geometry
+
+    @classmethod
+    def of(cls: type[_Arm], desc: RobotDescription | None = None) -> _Arm:
+        """Closed forms for ``desc`` (default: the shipped description, read once)."""
+        if desc is None:
+            desc = _shipped(cls.name)
+        return cls(cls.geometry_type.from_description(desc))
 
     def _rows(self, q: Array) -> list[Array]:
         raise NotImplementedError
@@ -131,3 +176,10 @@ class SphericalWristArm:
         solutions = [np.where(reachable[:, None], np.concatenate([q123, wrist[:, w]], -1), np.nan)
                      for w in range(2)]
         return solutions, s5
+
+
+@cache
+def _shipped(name: str) -> RobotDescription:
+    from pa10ctl.model import ROBOTS_DIR
+
+    return load_description(ROBOTS_DIR / f"{name}.toml")

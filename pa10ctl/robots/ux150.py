@@ -23,14 +23,18 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
-from functools import cache
 
 import numpy as np
 
-from pa10ctl.description import RobotDescription, load_description
-from pa10ctl.errors import DescriptionError
+from pa10ctl.description import RobotDescription
 from pa10ctl.poses import dh_matrices
-from pa10ctl.robots.kawasaki import IKSolutions, SphericalWristArm, as_steps, as_transforms
+from pa10ctl.robots.kawasaki import (
+    IKSolutions,
+    SphericalWristArm,
+    as_steps,
+    as_transforms,
+    geometry_rows,
+)
 from pa10ctl.support.arrays import Array
 
 __all__ = ["UX150Geometry", "UX150Kinematics", "kinematics", "serial_equivalent",
@@ -62,12 +66,7 @@ class UX150Geometry:
     def from_description(cls, desc: RobotDescription) -> UX150Geometry:
         """Read the constants; the rows must be those of ``ux150.toml``."""
         names = ("JT1", "JT2", "JT2_coupler", "JT2B", "JT3", "JT4", "JT5", "JT5B", "JT6")
-        try:
-            r = {n: desc.joint(n) for n in names}
-        except DescriptionError as exc:
-            raise DescriptionError(desc.file, None, None,
-                                   f"not a UX150-type description (rows {', '.join(names)}): {exc}"
-                                   ) from None
+        r = geometry_rows(desc, names, "UX150")
         return cls(
             d1=r["JT1"].d, a1=r["JT1"].a, d_lat=r["JT2"].d, L=r["JT2"].a, d2a=r["JT2_coupler"].d,
             c_r=r["JT2_coupler"].a, c_z=r["JT2B"].a, d4=r["JT4"].d, a5=r["JT5"].a,
@@ -93,17 +92,15 @@ def from_serial(q_serial: Array) -> Array:
     return out
 
 
-class UX150Kinematics(SphericalWristArm):
+class UX150Kinematics(SphericalWristArm[UX150Geometry]):
     """Closed-form kinematics of the UX150 (see the module docstring)."""
 
     name = "ux150"
+    geometry_type = UX150Geometry
     branches = ALL_BRANCHES
     #: Arm branch used when converting to this robot: theta1 towards the wrist centre, elbow
     #: angle gamma = q2 + q3 - 90 deg in (-180, 0) deg (the branch of the thesis' programs).
     default_arm = "front up"
-
-    def __init__(self, geometry: UX150Geometry) -> None:
-        self.g = geometry
 
     def _rows(self, q: Array) -> list[Array]:
         """Link matrices of rows 1, 1TRANS, 2A, 2B, 3, 4, 5A, 5B ``(N, 4, 4)`` [m] (frame 5B:
@@ -167,14 +164,6 @@ class UX150Kinematics(SphericalWristArm):
         return self._all_branches(arms(), T, ALL_BRANCHES)
 
 
-@cache
-def _default() -> UX150Kinematics:
-    from pa10ctl.model import ROBOTS_DIR
-
-    return UX150Kinematics(UX150Geometry.from_description(
-        load_description(ROBOTS_DIR / "ux150.toml")))
-
-
 def kinematics(desc: RobotDescription | None = None) -> UX150Kinematics:
     """Closed forms for ``desc`` (default: the shipped ``ux150.toml``)."""
-    return _default() if desc is None else UX150Kinematics(UX150Geometry.from_description(desc))
+    return UX150Kinematics.of(desc)

@@ -871,14 +871,13 @@ def format_bench(result: dict[str, Any]) -> str:
                      f"{c['ratio_to_floor']:6.2f} {_fmt(c['rtb_step_us']):>8s} "
                      f"{_fmt(c['speedup_vs_rtb']):>8s} {_fmt(c.get('python_step_us')):>8s}")
     sim = result["sim"]
-    lines.append(f"\nreal-time factor: experiment C (RK4, 1 kHz) {sim['rtf_rk4']:.1f}x, "
-                 f"passive fall {sim['rtf_passive']:.1f}x")
-    if "rtf_rk4_cpu" in sim:
-        lines.append(f"  per CPU time: experiment C {sim['rtf_rk4_cpu']:.1f}x, "
-                     f"passive fall {sim['rtf_passive_cpu']:.1f}x")
-    if "rtf_rk4_python" in sim:
-        lines.append(f"  Python loop and laws: experiment C {sim['rtf_rk4_python']:.1f}x, "
-                     f"passive fall {sim['rtf_passive_python']:.1f}x")
+    lines.append("")
+    for label, key in (("real-time factor: experiment C (RK4, 1 kHz)", ""),
+                       ("  per CPU time: experiment C", "_cpu"),
+                       ("  Python loop and laws: experiment C", "_python")):
+        if f"rtf_rk4{key}" in sim:
+            lines.append(f"{label} {sim[f'rtf_rk4{key}']:.1f}x, "
+                         f"passive fall {sim[f'rtf_passive{key}']:.1f}x")
     rep = result["replace"]
     lines.append(f"program conversion: {_fmt(rep.get('steps_per_s'), '.0f')} steps/s"
                  + (f" ({rep['reason']})" if rep.get("reason") else ""))
