@@ -18,7 +18,7 @@ import sys
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -50,17 +50,25 @@ class _Usage(Exception):
     """A bad argument value found after parsing (wrong count of joint values, ...): exit 2."""
 
 
+_T = TypeVar("_T")
+
+
 def _received(text: str) -> str:
     return terminal_text(repr(text))
 
 
+def _convert(text: str, convert: Callable[[str], _T], what: str) -> _T:
+    """``convert(text)`` with ``_`` allowed as digit separator; an argparse error naming
+    ``what`` was expected when ``convert`` refuses the text."""
+    try:
+        return convert(text.replace("_", ""))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {what}, received {_received(text)}") from None
+
+
 def _number(text: str) -> float:
     """A finite number (``_`` allowed as digit separator)."""
-    try:
-        value = float(text.replace("_", ""))
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected a number, received {_received(text)}") from None
+    value = _convert(text, float, "a number")
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(
             f"expected a finite number, received {_received(text)}")
@@ -94,11 +102,7 @@ def _integer(low: int, high: int) -> Callable[[str], int]:
         f"(below 2^{high.bit_length()})"
 
     def parse(text: str) -> int:
-        try:
-            value = int(text.replace("_", ""))
-        except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"expected {what}, received {_received(text)}") from None
+        value = _convert(text, int, what)
         if not low <= value <= high:
             raise argparse.ArgumentTypeError(f"expected {what}, received {_received(text)}")
         return value

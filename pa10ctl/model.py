@@ -15,6 +15,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import overload
 
 import numpy as np
 import pinocchio as pin
@@ -57,6 +58,30 @@ class LockedJoint:
 
     name: str
     at: float
+
+
+class _ModelVector:
+    """A read-only attribute of :class:`Robot`: a float copy of one ``pin.Model`` vector."""
+
+    def __init__(self, field: str, doc: str) -> None:
+        self.field = field
+        self.__doc__ = doc
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    @overload
+    def __get__(self, robot: None, owner: type | None = None) -> _ModelVector: ...
+    @overload
+    def __get__(self, robot: Robot, owner: type | None = None) -> Array: ...
+
+    def __get__(self, robot: Robot | None, owner: type | None = None) -> _ModelVector | Array:
+        if robot is None:
+            return self
+        return np.array(getattr(robot.model, self.field), dtype=float)
+
+    def __set__(self, robot: Robot, value: object) -> None:
+        raise AttributeError(f"Robot.{self.name} is read-only: it copies model.{self.field}")
 
 
 class Robot:
@@ -139,30 +164,14 @@ class Robot:
                                        strict=True)
                 if j.nq > 0]
 
-    @property
-    def lower(self) -> Array:
-        """Lower position limits [rad or m]."""
-        return np.array(self.model.lowerPositionLimit, dtype=float)
-
-    @property
-    def upper(self) -> Array:
-        """Upper position limits [rad or m]."""
-        return np.array(self.model.upperPositionLimit, dtype=float)
-
-    @property
-    def velocity_limit(self) -> Array:
-        """Velocity limits [rad/s or m/s] (0 = not given)."""
-        return np.array(self.model.velocityLimit, dtype=float)
-
-    @property
-    def effort_limit(self) -> Array:
-        """Torque/force limits [N m or N] (0 = not given)."""
-        return np.array(self.model.effortLimit, dtype=float)
-
-    @property
-    def armature(self) -> Array:
-        """Reflected rotor inertias [kg m^2] added to the mass-matrix diagonal."""
-        return np.array(self.model.armature, dtype=float)
+    # read-only copies of the model's vectors: our name = _ModelVector(pin.Model field, doc)
+    lower = _ModelVector("lowerPositionLimit", "Lower position limits [rad or m].")
+    upper = _ModelVector("upperPositionLimit", "Upper position limits [rad or m].")
+    velocity_limit = _ModelVector("velocityLimit",
+                                  "Velocity limits [rad/s or m/s] (0 = not given).")
+    effort_limit = _ModelVector("effortLimit", "Torque/force limits [N m or N] (0 = not given).")
+    armature = _ModelVector("armature",
+                            "Reflected rotor inertias [kg m^2] added to the mass-matrix diagonal.")
 
     def neutral(self) -> Array:
         """The neutral (zero) configuration."""

@@ -22,7 +22,6 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pa10ctl import native
 from pa10ctl.control.base import (
     Array,
     gain_matrix,
@@ -31,7 +30,6 @@ from pa10ctl.control.base import (
 from pa10ctl.control.task_space import Orientation, TaskSpaceController
 from pa10ctl.errors import InputError
 from pa10ctl.model import Robot
-from pa10ctl.native import twins
 from pa10ctl.trajectory import CartesianLine
 
 __all__ = ["Admittance", "IkeuraDamping", "ikeura_damping"]
@@ -125,11 +123,8 @@ class Admittance(TaskSpaceController):
         self._tau_h = np.zeros(self.nv)
         self._attach_native()
 
-    def _native_twin(self) -> Any:
-        """The compiled law (this class only, with a constant or :class:`IkeuraDamping` D_a)."""
-        line = twins.cartesian_line(self.trajectory)
-        if type(self) is not Admittance or line is None:
-            return None
+    def _native_law(self, core: Any, task: tuple[Any, ...]) -> Any:
+        """The compiled law, with a constant or :class:`IkeuraDamping` D_a."""
         if isinstance(self.da, IkeuraDamping):
             d_high, d_low, scale = self.da.d_high, self.da.d_low, self.da.speed_scale
         elif isinstance(self.da, float):
@@ -137,9 +132,8 @@ class Admittance(TaskSpaceController):
             scale = 1.0
         else:
             return None  # a user's damping function: the Python law calls it
-        return native.core().Admittance(self.ma, d_high, d_low, scale, self.ka, self.kp_inner,
-                                        self.kd_inner, self.compensate_force,
-                                        *twins.task_arguments(self, line))
+        return core.Admittance(self.ma, d_high, d_low, scale, self.ka, self.kp_inner,
+                               self.kd_inner, self.compensate_force, *task)
 
     def reset(self, q: Array, v: Array) -> None:
         """Start the admittance state at the current tool position, at rest."""

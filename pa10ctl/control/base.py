@@ -156,6 +156,8 @@ class Controller(ABC):
 
         if not native.available() or native.unsupported_joints(self.model):
             return
+        if "_native_law" not in vars(type(self)):  # a user's subclass may override the Python
+            return                                 # law, so only a shipped class gets a twin
         try:
             twin = self._native_twin()
         except InputError:  # not representable natively: the Python law runs
@@ -168,7 +170,8 @@ class Controller(ABC):
             setattr(self, name, getattr(twin, name))
 
     def _native_twin(self) -> Any:
-        """The compiled law of a shipped controller (None: this class has none)."""
+        """The compiled law of a shipped controller, built by the ``_native_law`` its class
+        defines (None: this class has none, or the core cannot represent its reference)."""
         return None
 
     def python_oracle(self) -> Controller:

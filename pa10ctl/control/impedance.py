@@ -27,7 +27,6 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pa10ctl import native
 from pa10ctl.control.base import (
     Array,
     gain_matrix,
@@ -35,7 +34,6 @@ from pa10ctl.control.base import (
 )
 from pa10ctl.control.task_space import Orientation, TaskSpaceController
 from pa10ctl.model import Robot
-from pa10ctl.native import twins
 from pa10ctl.trajectory import CartesianLine
 
 __all__ = ["Impedance"]
@@ -74,13 +72,8 @@ class Impedance(TaskSpaceController):
         self._tau_h = np.zeros(self.nv)
         self._attach_native()
 
-    def _native_twin(self) -> Any:
-        """The compiled law (this class only: a subclass may override the Python one)."""
-        line = twins.cartesian_line(self.trajectory)
-        if type(self) is not Impedance or line is None:
-            return None
-        args = twins.task_arguments(self, line)
-        return native.core().Impedance(self.md, self.kd, self.kp, self.force_measurement, *args)
+    def _native_law(self, core: Any, task: tuple[Any, ...]) -> Any:
+        return core.Impedance(self.md, self.kd, self.kp, self.force_measurement, *task)
 
     def python_step(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
         """Torque for time ``t`` [s] (eqs. 2.48/2.49, or 2.42)."""

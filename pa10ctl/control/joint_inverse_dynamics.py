@@ -13,28 +13,16 @@ from typing import Any
 
 import pinocchio as pin
 
-from pa10ctl.control.base import Array, gain_matrix
-from pa10ctl.control.joint_space import JointSpaceController, JointTarget
-from pa10ctl.model import Robot
+from pa10ctl.control.base import Array
+from pa10ctl.control.joint_space import JointPDController
 
 __all__ = ["JointInverseDynamics"]
 
 
-class JointInverseDynamics(JointSpaceController):
-    """Computed-torque joint controller (thesis eqs. 4.3/4.4).
-
-    Args:
-        robot: the model used for ``B`` and ``n``.
-        trajectory: joint reference (evaluated in place each step), or a configuration to hold.
-        kp: K_P [1/s^2] (scalar, diagonal or matrix).
-        kd: K_D [1/s].
-    """
-
-    def __init__(self, robot: Robot, trajectory: JointTarget, kp: object, kd: object) -> None:
-        super().__init__(robot, trajectory)
-        self.kp = gain_matrix(kp, self.nv, "kp")
-        self.kd = gain_matrix(kd, self.nv, "kd")
-        self._attach_native()
+class JointInverseDynamics(JointPDController):
+    """Computed-torque joint controller (thesis eqs. 4.3/4.4) on the model ``robot`` (its ``B``
+    and ``n``), following ``target``, with K_P ``kp`` [1/s^2] and K_D ``kd`` [1/s]; arguments as
+    :class:`~pa10ctl.control.joint_space.JointPDController`."""
 
     def _native_law(self, core: Any, model: Any, ref: Any) -> Any:
         return core.JointInverseDynamics(model, ref, self.kp, self.kd)

@@ -5,7 +5,8 @@ A joint-space controller follows a joint trajectory (:class:`~pa10ctl.trajectory
 :meth:`JointSpaceController.track` evaluates the reference in place and writes the errors
 ``e = q_d - q`` [rad] (on the configuration manifold) and ``e' = qdot_d - qdot`` [rad/s] into
 preallocated buffers; the concrete controller turns them into a torque. A shipped controller
-names its compiled twin in :meth:`JointSpaceController._native_law`.
+names its compiled twin in :meth:`JointSpaceController._native_law`. The laws on a stiffness
+K_P and a damping K_D share their construction (:class:`JointPDController`).
 """
 
 from __future__ import annotations
@@ -16,12 +17,12 @@ from typing import Any
 import numpy as np
 
 from pa10ctl import native
-from pa10ctl.control.base import Array, Controller, check_joint_trajectory
+from pa10ctl.control.base import Array, Controller, check_joint_trajectory, gain_matrix
 from pa10ctl.model import Robot
 from pa10ctl.native import twins
 from pa10ctl.trajectory import JointPolynomial, JointReference, JointViaPoints
 
-__all__ = ["JointSpaceController", "JointTarget"]
+__all__ = ["JointPDController", "JointSpaceController", "JointTarget"]
 
 JointTarget = JointPolynomial | JointViaPoints | object  # a trajectory, or a configuration [rad]
 
@@ -55,11 +56,7 @@ class JointSpaceController(Controller):
         self._tmp = np.zeros(self.nv)
 
     def _native_twin(self) -> Any:
-        """The compiled law of a class that defines its own :meth:`_native_law` (a user's
-        subclass may override the Python law: it runs that), on a reference the core represents.
-        """
-        if "_native_law" not in vars(type(self)):
-            return None
+        """:meth:`_native_law` on the native reference (None: the core cannot represent it)."""
         ref = twins.joint_reference(self)
         if ref is None:
             return None
@@ -87,3 +84,25 @@ class JointSpaceController(Controller):
             self.trajectory.evaluate(t, self.ref)
         self.difference(q, self.ref.q, self._e)
         np.subtract(self.ref.v, v, out=self._de)
+
+
+class JointPDController(JointSpaceController):
+    """Base of the joint-space laws on a stiffness gain K_P and a damping gain K_D.
+
+    Args:
+        robot: the controller's model.
+        target: a joint trajectory (evaluated in place each step), or a constant configuration
+            (size ``nq``) to hold.
+        kp: K_P, a scalar, ``nv`` diagonal values or an ``nv x nv`` matrix (units: the law's).
+        kd: K_D, the same way.
+
+    Raises:
+        InputError: a trajectory or configuration sized for another robot, or a gain that is
+            not positive definite.
+    """
+
+    def __init__(self, robot: Robot, target: JointTarget, kp: object, kd: object) -> None:
+        super().__init__(robot, target)
+        self.kp = gain_matrix(kp, self.nv, "kp")
+        self.kd = gain_matrix(kd, self.nv, "kd")
+        self._attach_native()

@@ -14,11 +14,9 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pa10ctl import native
 from pa10ctl.control.base import Array, gain_matrix
 from pa10ctl.control.task_space import Orientation, TaskSpaceController
 from pa10ctl.model import Robot
-from pa10ctl.native import twins
 from pa10ctl.trajectory import CartesianLine
 
 __all__ = ["OperationalSpaceInverseDynamics"]
@@ -50,13 +48,8 @@ class OperationalSpaceInverseDynamics(TaskSpaceController):
         self._alpha = np.zeros(self.nv)
         self._attach_native()
 
-    def _native_twin(self) -> Any:
-        """The compiled law (this class only: a subclass may override the Python one)."""
-        line = twins.cartesian_line(self.trajectory)
-        if type(self) is not OperationalSpaceInverseDynamics or line is None:
-            return None
-        args = twins.task_arguments(self, line)
-        return native.core().OperationalSpace(self.kp, self.kd, *args)
+    def _native_law(self, core: Any, task: tuple[Any, ...]) -> Any:
+        return core.OperationalSpace(self.kp, self.kd, *task)
 
     def python_step(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
         """Torque for time ``t`` [s] (eq. 2.35 then eq. 4.3)."""

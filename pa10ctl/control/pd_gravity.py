@@ -11,28 +11,16 @@ from typing import Any
 
 import pinocchio as pin
 
-from pa10ctl.control.base import Array, gain_matrix
-from pa10ctl.control.joint_space import JointSpaceController, JointTarget
-from pa10ctl.model import Robot
+from pa10ctl.control.base import Array
+from pa10ctl.control.joint_space import JointPDController
 
 __all__ = ["PDGravity"]
 
 
-class PDGravity(JointSpaceController):
-    """PD plus gravity compensation.
-
-    Args:
-        robot: the model used for ``g(q)``.
-        target: a constant configuration, or a joint trajectory.
-        kp: K_P [N m/rad].
-        kd: K_D [N m s/rad].
-    """
-
-    def __init__(self, robot: Robot, target: JointTarget, kp: object, kd: object) -> None:
-        super().__init__(robot, target)
-        self.kp = gain_matrix(kp, self.nv, "kp")
-        self.kd = gain_matrix(kd, self.nv, "kd")
-        self._attach_native()
+class PDGravity(JointPDController):
+    """PD plus gravity compensation on the model ``robot`` (its ``g(q)``), towards ``target`` (a
+    constant configuration or a joint trajectory), with K_P ``kp`` [N m/rad] and K_D ``kd``
+    [N m s/rad]; arguments as :class:`~pa10ctl.control.joint_space.JointPDController`."""
 
     def _native_law(self, core: Any, model: Any, ref: Any) -> Any:
         return core.PDGravity(model, ref, self.kp, self.kd)

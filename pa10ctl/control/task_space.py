@@ -56,15 +56,17 @@ from __future__ import annotations
 
 import math
 from abc import abstractmethod
-from typing import Literal
+from typing import Any, Literal
 
 import eigenpy
 import numpy as np
 import pinocchio as pin
 
+from pa10ctl import native
 from pa10ctl.control.base import Array, Controller, gain_matrix
 from pa10ctl.errors import InputError, SingularityError
 from pa10ctl.model import Robot
+from pa10ctl.native import twins
 from pa10ctl.trajectory import CartesianLine, CartesianReference
 
 __all__ = ["Orientation", "TaskSpaceController", "zyz_angles", "zyz_rate_matrix_dot"]
@@ -241,6 +243,19 @@ class TaskSpaceController(Controller):
         self._e_null = np.zeros(self.nv)
         self._a0 = np.zeros(self.nv)
         self._r6 = np.zeros(6)
+
+    def _native_twin(self) -> Any:
+        """:meth:`_native_law` on the native line (None: the core cannot represent the
+        trajectory)."""
+        line = twins.cartesian_line(self.trajectory)
+        if line is None:
+            return None
+        return self._native_law(native.core(), twins.task_arguments(self, line))
+
+    def _native_law(self, core: Any, task: tuple[Any, ...]) -> Any:
+        """The native twin built from the compiled ``core`` and the task-space arguments
+        ``task`` (the last arguments of every native task-space law); None: no twin."""
+        return None
 
     def compute(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
         """The torque [N m] for time ``t`` [s]: the native law, or :meth:`python_step`.
