@@ -21,7 +21,8 @@ from pa10ctl.errors import InputError, ViewerError
 from pa10ctl.model import Robot
 from pa10ctl.replacement.overlay import overlay, write_overlay_html
 from pa10ctl.simulation import SimLog
-from pa10ctl.viz.scene import CAMERA_FOV, MIN_ASPECT, Viewer, write_html
+from pa10ctl.viz.camera import CAMERA_FOV, MIN_ASPECT
+from pa10ctl.viz.scene import Viewer, write_html
 from pa10ctl.viz.server import find_free_port
 
 ROBOTS = [n for n in ("pa10", "pa10_7c", "ux150", "bx100l") if n in pa10ctl.available_robots()]
@@ -328,7 +329,7 @@ def test_overlay_same_robot_twice_gives_zero_and_unique_nodes(load_robot) -> Non
 def test_lines_segments_labels_and_joint_clips(load_robot) -> None:
     """The public drawing calls the replacement overlay is built from, read back from the
     recorded scene."""
-    from pa10ctl.viz.scene import CAMERA_DIRECTION
+    from pa10ctl.viz.camera import CAMERA_DIRECTION
 
     robot = load_robot("pa10")
     viewer = Viewer(robot)
