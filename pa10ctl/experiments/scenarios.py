@@ -85,7 +85,8 @@ __all__ = [
     "run",
 ]
 
-_A, _B = SETTING.joint_runs[0], SETTING.cartesian_runs[0]
+_A, _B = SETTING.joint.runs[0], SETTING.cartesian.runs[0]
+_C = SETTING.impedance
 _COOP = SETTING.cooperative
 
 
@@ -223,8 +224,8 @@ def _settings(**kw: Any) -> dict[str, Any]:
 def experiment_a(
     kp: float = _A.kp, kd: float = _A.kd, *, robot: Robot | str = "pa10",
     duration: float = SETTING.duration, dt: float = SETTING.dt, control_dt: float = SETTING.dt,
-    integrator: Integrator = "rk4", law: TimeLaw = SETTING.joint_law,
-    delta_deg: float = SETTING.joint_delta_deg, initial_error: float = 0.0,
+    integrator: Integrator = "rk4", law: TimeLaw = SETTING.joint.law,
+    delta_deg: float = SETTING.joint.delta_deg, initial_error: float = 0.0,
     torque_limit: object = None, progress: Callable[[float], None] | None = None,
     controller_robot: Robot | None = None, plant: str = "pinocchio",
 ) -> ExperimentResult:
@@ -249,7 +250,7 @@ def experiment_a(
                    plant=plant)
     wall = time.perf_counter() - t0
     err = np.abs(log.q_des - log.q)
-    thesis = SETTING.joint_run(kp, kd)
+    thesis = SETTING.joint.run(kp, kd)
     summary = {
         "experiment": "A: joint-space inverse dynamics (thesis §4.1)",
         "settings": _settings(kp=kp, kd=kd, law=law, delta_deg=delta_deg, duration=duration,
@@ -281,7 +282,7 @@ def _cartesian_run(
 
 def experiment_b(
     kp: float = _B.kp, kd: float = _B.kd, *, robot: Robot | str = "pa10",
-    law: TimeLaw = SETTING.line_law, orientation: str = "zyz", damping: float = 0.0,
+    law: TimeLaw = SETTING.cartesian.law, orientation: str = "zyz", damping: float = 0.0,
     damping_threshold: float = 0.04, duration: float = SETTING.duration, dt: float = SETTING.dt,
     control_dt: float = SETTING.dt, integrator: Integrator = "rk4", torque_limit: object = None,
     progress: Callable[[float], None] | None = None, controller_robot: Robot | None = None,
@@ -304,7 +305,7 @@ def experiment_b(
                                            damping=damping, damping_threshold=damping_threshold)
     log, wall = _cartesian_run("cartesian", ctrl, r, duration, dt, control_dt, integrator,
                                torque_limit, progress, plant=plant)
-    thesis = SETTING.cartesian_run(kp, kd)
+    thesis = SETTING.cartesian.run(kp, kd)
     summary = {
         "experiment": "B: Cartesian inverse dynamics (thesis §4.2)",
         "settings": _settings(kp=kp, kd=kd, law=law, orientation=orientation, damping=damping,
@@ -321,9 +322,9 @@ def experiment_b(
 
 
 def experiment_c(
-    force: float = SETTING.forces[0], *, md: float = SETTING.md, kp: float = SETTING.impedance_kp,
-    kd: float = SETTING.impedance_kd, robot: Robot | str = "pa10", force_measurement: bool = True,
-    law: TimeLaw = SETTING.line_law,
+    force: float = _C.forces[0], *, md: float = _C.md, kp: float = _C.kp,
+    kd: float = _C.kd, robot: Robot | str = "pa10", force_measurement: bool = True,
+    law: TimeLaw = SETTING.cartesian.law,
     orientation: str = "zyz", damping: float = 0.0, damping_threshold: float = 0.04,
     hold: float = 0.0, noise: float = 0.0, cutoff: float | None = None,
     duration: float = SETTING.duration, dt: float = SETTING.dt, control_dt: float = SETTING.dt,
@@ -348,13 +349,13 @@ def experiment_c(
                      force_measurement=force_measurement,
                      orientation=orientation,  # type: ignore[arg-type]
                      damping=damping, damping_threshold=damping_threshold)
-    env = PrescribedForce([force, 0.0, 0.0], SETTING.force_start, SETTING.force_full)
+    env = PrescribedForce([force, 0.0, 0.0], _C.force_start, _C.force_full)
     sensor = ForceSensor(noise, cutoff) if (noise > 0.0 or cutoff is not None) else None
     log, wall = _cartesian_run("impedance", ctrl, r, duration + hold, dt, control_dt,
                                integrator, torque_limit, progress, env, sensor, plant)
     e = log.tool_position_des - log.tool_position
     ode = impedance_ode(md, kd, kp, lambda s: force * env.ramp(s), log.t)
-    k5 = int(np.argmin(np.abs(log.t - SETTING.force_full)))
+    k5 = int(np.argmin(np.abs(log.t - _C.force_full)))
     summary = {
         "experiment": "C: impedance control with force measurement (thesis §4.3)"
         if force_measurement else "C': impedance control without force measurement (eq. 2.42)",
@@ -401,7 +402,7 @@ def cooperative(
             model); see the module docstring.
     """
     r = thesis_robot(robot)
-    hold = thesis_line(r, SETTING.line_law, 1.0)
+    hold = thesis_line(r, SETTING.cartesian.law, 1.0)
     hold = CartesianLine(hold.p0, hold.p0, hold.rotation, 1.0)
     goal = CartesianLine(hold.p0, hold.p0 + np.array([0.0, distance, 0.0]), hold.rotation,
                          move_time, "quintic")

@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import cast, get_args
+from typing import Generic, TypeVar, cast, get_args
 
 import numpy as np
 import pinocchio as pin
@@ -47,10 +47,14 @@ __all__ = [
     "THESIS_FORCE_START",
     "THESIS_LINE_DZ",
     "THESIS_START_DEG",
+    "CartesianMotion",
     "CartesianRun",
     "Cooperative",
     "GainRun",
+    "ImpedanceSetting",
+    "JointMotion",
     "JointRun",
+    "Runs",
     "Setting",
     "read_setting",
     "shoulder_offset",
@@ -97,6 +101,60 @@ class CartesianRun(GainRun):
     max_abs_error: Mapping[str, float]
 
 
+_Run = TypeVar("_Run", bound=GainRun)
+
+
+@dataclass(frozen=True)
+class Runs(Generic[_Run]):
+    """A motion's time law and the gain pairs the thesis ran it with.
+
+    Attributes:
+        law: the time law of the motion.
+        runs: the thesis' runs, with their published errors.
+    """
+
+    law: TimeLaw
+    runs: tuple[_Run, ...]
+
+    def run(self, kp: float, kd: float) -> _Run | None:
+        """The thesis' run with these gains, or ``None`` (not a thesis run)."""
+        return next((r for r in self.runs if (r.kp, r.kd) == (kp, kd)), None)
+
+
+@dataclass(frozen=True)
+class JointMotion(Runs[JointRun]):
+    """Experiment A: every joint moves by ``delta_deg`` [deg] from the start pose."""
+
+    delta_deg: float
+
+
+@dataclass(frozen=True)
+class CartesianMotion(Runs[CartesianRun]):
+    """The line of experiments B and C, ``line_dz`` [m] along world z from FK(start); the runs
+    are experiment B's."""
+
+    line_dz: float
+
+
+@dataclass(frozen=True)
+class ImpedanceSetting:
+    """Experiment C: the impedance, the force values and the force ramp.
+
+    Attributes:
+        kp: K_P [N/m]; kd: K_D [N s/m]; md: M_d [kg].
+        forces: the final force values along X [N].
+        force_start, force_full: the force is 0 until ``force_start`` [s] and reaches its set
+            value at ``force_full`` [s].
+    """
+
+    kp: float
+    kd: float
+    md: float
+    forces: tuple[float, ...]
+    force_start: float
+    force_full: float
+
+
 @dataclass(frozen=True)
 class Cooperative:
     """The cooperative carrying task: the human partner and the admittance.
@@ -124,20 +182,14 @@ class Cooperative:
 
 @dataclass(frozen=True)
 class Setting:
-    """The thesis setting (see ``setting.toml`` for the source of every number).
+    """The thesis setting (see ``setting.toml`` for the source of every number); one field per
+    table of the file.
 
     Attributes:
         dt: sampling time [s]; duration: length of every thesis experiment [s].
         start_theta_deg: the start pose in the thesis' joint angles theta [deg].
-        joint_delta_deg: experiment A's motion of every joint [deg]; joint_law: its time law.
-        joint_runs: experiment A's gain pairs with their thesis error bands.
-        line_dz: length of experiments B/C's line along world z [m]; line_law: its time law.
-        cartesian_runs: experiment B's gain pairs with their thesis errors.
-        impedance_kp, impedance_kd: experiment C's K_P [N/m], K_D [N s/m]; md: M_d [kg].
-        forces: experiment C's final force values along X [N].
-        force_start, force_full: the force is 0 until ``force_start`` [s] and reaches its set
-            value at ``force_full`` [s].
-        cooperative: the cooperative task.
+        joint: experiment A; cartesian: the line of experiments B and C, and B's runs;
+            impedance: experiment C; cooperative: the cooperative task.
         stability_checks: (K_h [N/m], M_a [kg]) points of the stability map re-run as
             simulations.
         sources: dotted key (``"impedance.md"``) -> the source of that number.
@@ -146,29 +198,12 @@ class Setting:
     dt: float
     duration: float
     start_theta_deg: tuple[float, ...]
-    joint_delta_deg: float
-    joint_law: TimeLaw
-    joint_runs: tuple[JointRun, ...]
-    line_dz: float
-    line_law: TimeLaw
-    cartesian_runs: tuple[CartesianRun, ...]
-    impedance_kp: float
-    impedance_kd: float
-    md: float
-    forces: tuple[float, ...]
-    force_start: float
-    force_full: float
+    joint: JointMotion
+    cartesian: CartesianMotion
+    impedance: ImpedanceSetting
     cooperative: Cooperative
     stability_checks: tuple[tuple[float, float], ...]
     sources: Mapping[str, str]
-
-    def joint_run(self, kp: float, kd: float) -> JointRun | None:
-        """Experiment A's thesis run with these gains, or ``None`` (not a thesis run)."""
-        return next((r for r in self.joint_runs if (r.kp, r.kd) == (kp, kd)), None)
-
-    def cartesian_run(self, kp: float, kd: float) -> CartesianRun | None:
-        """Experiment B's thesis run with these gains, or ``None`` (not a thesis run)."""
-        return next((r for r in self.cartesian_runs if (r.kp, r.kd) == (kp, kd)), None)
 
 
 class _Reader:
@@ -292,18 +327,16 @@ def read_setting(path: str | Path = SETTING_FILE) -> Setting:
         dt=r.number(sampling, "sampling", "dt"),
         duration=r.number(sampling, "sampling", "duration"),
         start_theta_deg=r.numbers(start, "start", "theta", 6, positive=False),
-        joint_delta_deg=r.number(joint, "joint", "delta", positive=False),
-        joint_law=r.law(joint, "joint", "law"),
-        joint_runs=tuple(joint_runs),
-        line_dz=r.number(cart, "cartesian", "line_dz", positive=False),
-        line_law=r.law(cart, "cartesian", "law"),
-        cartesian_runs=tuple(cartesian_runs),
-        impedance_kp=r.number(imp, "impedance", "kp"),
-        impedance_kd=r.number(imp, "impedance", "kd"),
-        md=r.number(imp, "impedance", "md"),
-        forces=r.numbers(imp, "impedance", "forces", None),
-        force_start=force_start,
-        force_full=force_full,
+        joint=JointMotion(law=r.law(joint, "joint", "law"), runs=tuple(joint_runs),
+                          delta_deg=r.number(joint, "joint", "delta", positive=False)),
+        cartesian=CartesianMotion(law=r.law(cart, "cartesian", "law"),
+                                  runs=tuple(cartesian_runs),
+                                  line_dz=r.number(cart, "cartesian", "line_dz", positive=False)),
+        impedance=ImpedanceSetting(
+            kp=r.number(imp, "impedance", "kp"), kd=r.number(imp, "impedance", "kd"),
+            md=r.number(imp, "impedance", "md"),
+            forces=r.numbers(imp, "impedance", "forces", None),
+            force_start=force_start, force_full=force_full),
         cooperative=Cooperative(**{
             key: r.number(coop, "cooperative", key)
             for key in ("distance", "move_time", "duration", "human_stiffness", "human_damping",
@@ -318,19 +351,19 @@ SETTING = read_setting()
 
 THESIS_START_DEG = SETTING.start_theta_deg
 """The start pose in the thesis' angles theta [deg] (inferred from the thesis' start point)."""
-THESIS_LINE_DZ = SETTING.line_dz
+THESIS_LINE_DZ = SETTING.cartesian.line_dz
 """Length of the line of experiments B and C along world z [m] (thesis §4.2.1)."""
 THESIS_DURATION = SETTING.duration
 """Length of every thesis experiment [s] (thesis §7.0)."""
 THESIS_DT = SETTING.dt
 """Sampling time [s] (thesis §7.0)."""
-THESIS_FORCE_START = SETTING.force_start
+THESIS_FORCE_START = SETTING.impedance.force_start
 """Experiment C's force is 0 until this time [s] (thesis §4.3.1) ..."""
-THESIS_FORCE_FULL = SETTING.force_full
+THESIS_FORCE_FULL = SETTING.impedance.force_full
 """... and reaches its set value at this time [s]."""
-DEFAULT_MD = SETTING.md
+DEFAULT_MD = SETTING.impedance.md
 """M_d [kg] (not in the thesis: critical damping with K_P = 100 N/m, K_D = 20 N s/m)."""
-DEFAULT_DELTA_DEG = SETTING.joint_delta_deg
+DEFAULT_DELTA_DEG = SETTING.joint.delta_deg
 """Experiment A's motion of every joint [deg] (not in the thesis)."""
 
 
@@ -360,7 +393,7 @@ def shoulder_offset(robot: Robot) -> Array:
     return np.array(robot.model.jointPlacements[jid].translation)
 
 
-def thesis_line(robot: Robot, law: TimeLaw = SETTING.line_law,
+def thesis_line(robot: Robot, law: TimeLaw = SETTING.cartesian.law,
                 duration: float = THESIS_DURATION) -> CartesianLine:
     """The thesis' Cartesian line from FK(start), :data:`THESIS_LINE_DZ` along world z, at the
     start orientation (thesis §4.2.1), over ``duration`` [s] with the time law ``law``."""
