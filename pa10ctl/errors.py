@@ -15,6 +15,12 @@ class Pa10ctlError(Exception):
     """Base class of every error raised by pa10ctl on purpose."""
 
 
+def _located(file: str, reason: str, *where: str | None) -> str:
+    """``"file: where, where: reason"`` with the parts of ``where`` that are given."""
+    at = ", ".join(p for p in where if p)
+    return f"{file}: {at + ': ' if at else ''}{reason}"
+
+
 class DescriptionError(Pa10ctlError, ValueError):
     """A robot description (TOML) is invalid.
 
@@ -30,8 +36,7 @@ class DescriptionError(Pa10ctlError, ValueError):
         self.element = element
         self.field = field
         self.reason = reason
-        where = ", ".join(p for p in (element, f"field '{field}'" if field else None) if p)
-        super().__init__(f"{file}: {where + ': ' if where else ''}{reason}")
+        super().__init__(_located(file, reason, element, f"field '{field}'" if field else None))
 
 
 class UrdfError(Pa10ctlError, ValueError):
@@ -151,12 +156,8 @@ class ProgramError(Pa10ctlError, ValueError):
         self.line = line
         self.column = column
         self.reason = reason
-        where = ", ".join(
-            p
-            for p in (f"line {line}" if line else None, f"column '{column}'" if column else None)
-            if p
-        )
-        super().__init__(f"{file}: {where + ': ' if where else ''}{reason}")
+        super().__init__(_located(file, reason, f"line {line}" if line else None,
+                                  f"column '{column}'" if column else None))
 
 
 class AsProgramError(ProgramError):
