@@ -37,7 +37,7 @@ LAYERS: list[tuple[tuple[str, ...], str]] = [
     (("control",), "base.py + one file per control law"),
     (("engines",), "MuJoCo / Drake: MJCF export, MuJoCo plant"),
     (("simulation",), "fixed-step loop, environments, force sensor, log"),
-    (("plots", "viz"), "matplotlib figures; Meshcat scene, live server, static page"),
+    (("plots", "viz"), "matplotlib figures; Meshcat scene, run playback, live server, page"),
     (("experiments", "replacement"), "the theses' scenarios; robot-to-robot programs"),
     (("__init__",), "the top-level API (pa10ctl.load, pa10ctl.simulate, ...)"),
     (("tools",), "bench, RTB peer model, sweeps, fuzzing, urdf/ generator"),
