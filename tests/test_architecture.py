@@ -41,7 +41,7 @@ LAYERS: list[tuple[tuple[str, ...], str]] = [
     (("experiments", "replacement"), "the theses' scenarios; robot-to-robot programs"),
     (("__init__",), "the top-level API (pa10ctl.load, pa10ctl.simulate, ...)"),
     (("tools",), "bench, RTB peer model, sweeps, fuzzing, urdf/ generator"),
-    (("cli",), "the pa10ctl command"),
+    (("cli",), "the pa10ctl command: parser, output, commands"),
     (("__main__",), "python -m pa10ctl"),
 ]
 LAYER_OF = {pkg: i for i, (pkgs, _) in enumerate(LAYERS) for pkg in pkgs}

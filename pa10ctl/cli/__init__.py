@@ -1,0 +1,111 @@
+"""The ``pa10ctl`` command line.
+
+Each subcommand is a plain function that calls the library and prints text (every quantity with
+its unit, every pose with its frames) or JSON. ``main(argv)`` returns the exit status: 0 on
+success, 1 on a pa10ctl error (one line naming the file or argument and what was expected, no
+traceback unless ``--debug``), 2 on bad arguments: wrong count or type of values, a value out of
+its range (a usage line and one error line), 130 on Ctrl-C.
+
+The package, by concept: :mod:`~pa10ctl.cli.parser` (:func:`get_argument_parser`, one
+subparser per subcommand), :mod:`~pa10ctl.cli.arguments` (argument types and bounds),
+:mod:`~pa10ctl.cli.format` (text and JSON output), :mod:`~pa10ctl.cli.progress` (progress bars),
+and one module per command group: :mod:`~pa10ctl.cli.robot` (``urdf``, ``mjcf``, ``fk``, ``ik``,
+``dynamics``, ``skew``, ``view``), :mod:`~pa10ctl.cli.replace` (``replace``, ``place``),
+:mod:`~pa10ctl.cli.runs` (``demo``, ``simulate``) and :mod:`~pa10ctl.cli.tools` (``bench``,
+``sweep``, ``fuzz``). This module runs them: :func:`main` and the console script's :func:`run`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
+from pa10ctl.cli.arguments import _path, _Usage
+from pa10ctl.cli.parser import get_argument_parser
+from pa10ctl.errors import InputError, InputFileError, Pa10ctlError, Pa10ctlWarning
+from pa10ctl.support.text import terminal_text
+
+__all__ = ["get_argument_parser", "main", "run"]
+
+
+def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                  file: Any = None, line: str | None = None) -> None:
+    print(f"pa10ctl: warning: {terminal_text(str(message))}", file=sys.stderr)
+
+
+def _argument_names(parser: argparse.ArgumentParser) -> set[str]:
+    """The value arguments of a subcommand, normalised (``--control-dt`` -> ``control_dt``);
+    paths are left out: a path that cannot be read or written is not a usage error."""
+    names: set[str] = set()
+    for action in parser._actions:
+        if action.type is _path or isinstance(action, argparse._HelpAction):
+            continue
+        metavars = action.metavar if isinstance(action.metavar, tuple) else (action.metavar,)
+        for name in (action.dest, *action.option_strings, *(m for m in metavars if m)):
+            names.add(_normal(name))
+    return names
+
+
+def _normal(name: str) -> str:
+    return name.lstrip("-").replace("-", "_").lower()
+
+
+def _usage_error(parser: argparse.ArgumentParser, message: str) -> int:
+    parser.print_usage(sys.stderr)
+    print(f"{parser.prog}: error: {terminal_text(message)}", file=sys.stderr)
+    return 2
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0 ok, 1 error, 2 usage, 130 Ctrl-C)."""
+    parser = get_argument_parser()
+    args = parser.parse_args(argv)
+    sub: argparse.ArgumentParser = args.parser
+    name = f"pa10ctl {args.command}"
+    try:
+        with warnings.catch_warnings():
+            if not args.debug:
+                # Our own warnings (odd but usable input) as one line each; others silenced.
+                warnings.simplefilter("ignore")
+                warnings.simplefilter("default", Pa10ctlWarning)
+                warnings.showwarning = _show_warning
+            return int(args.func(args))
+    except _Usage as exc:
+        return _usage_error(sub, str(exc))
+    except InputError as exc:
+        if args.debug:
+            raise
+        if not isinstance(exc, InputFileError) and _normal(str(exc.argument)) in _argument_names(
+                sub):
+            return _usage_error(sub, str(exc))
+        print(f"{name}: error: {terminal_text(str(exc))}", file=sys.stderr)
+        return 1
+    except Pa10ctlError as exc:
+        if args.debug:
+            raise
+        print(f"{name}: error: {terminal_text(str(exc))}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{name}: interrupted", file=sys.stderr)
+        return 130
+    except OSError as exc:
+        if args.debug:
+            raise
+        print(f"{name}: error: {terminal_text(str(exc.strerror or exc))}: "
+              f"{terminal_text(str(getattr(exc, 'filename', '') or ''))}", file=sys.stderr)
+        return 1
+    except (Exception, RecursionError) as exc:  # a bug: one line, the traceback with --debug
+        if args.debug:
+            raise
+        print(f"{name}: internal error: {type(exc).__name__}: "
+              f"{terminal_text(str(exc)).splitlines()[0] if str(exc) else ''} "
+              "(please report it; --debug shows the traceback)", file=sys.stderr)
+        return 1
+
+
+def run() -> None:
+    """Console-script entry point."""
+    sys.exit(main())

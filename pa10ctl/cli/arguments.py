@@ -1,0 +1,128 @@
+"""The argument types and bounds of the command line.
+
+A bad value is a usage error (exit 2) whose message says what was expected: the types here
+(``_number``, ``_bounded``, ``_integer``, ``_path``, ``_scheduler``) raise
+``argparse.ArgumentTypeError`` while parsing, and :class:`_Usage` after parsing (a wrong count
+of joint values, a run too large). The ``MAX_*`` bounds keep every command's work and memory
+finite.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+from collections.abc import Callable
+from typing import TypeVar
+
+from pa10ctl.support.text import terminal_text
+
+
+class _Usage(Exception):
+    """A bad argument value found after parsing (wrong count of joint values, ...): exit 2."""
+
+
+_T = TypeVar("_T")
+
+
+def _received(text: str) -> str:
+    return terminal_text(repr(text))
+
+
+def _convert(text: str, convert: Callable[[str], _T], what: str) -> _T:
+    """``convert(text)`` with ``_`` allowed as digit separator; an argparse error naming
+    ``what`` was expected when ``convert`` refuses the text."""
+    try:
+        return convert(text.replace("_", ""))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {what}, received {_received(text)}") from None
+
+
+def _number(text: str) -> float:
+    """A finite number (``_`` allowed as digit separator)."""
+    value = _convert(text, float, "a number")
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(
+            f"expected a finite number, received {_received(text)}")
+    return value
+
+
+def _bounded(low: float | None, high: float | None = None, *, open_low: bool = False,
+             unit: str = "") -> Callable[[str], float]:
+    """A finite number in ``[low, high]`` (``(low, high]`` with ``open_low``)."""
+    what = "a number"
+    if low is not None and high is not None:
+        what = f"a number in {'(' if open_low else '['}{low:g}, {high:g}]"
+    elif low is not None:
+        what = f"a number {'>' if open_low else '>='} {low:g}"
+    what += f" {unit}" if unit else ""
+
+    def parse(text: str) -> float:
+        value = _number(text)
+        if ((low is not None and (value < low or (open_low and value == low)))
+                or (high is not None and value > high)):
+            raise argparse.ArgumentTypeError(f"expected {what}, received {_received(text)}")
+        return value
+
+    parse.__name__ = what  # argparse names the type in its messages
+    return parse
+
+
+def _integer(low: int, high: int) -> Callable[[str], int]:
+    """An integer in ``[low, high]`` (digits only: ``1e20`` is refused, not rounded)."""
+    what = f"an integer in [{low}, {high}]" if high < 2**32 else f"an integer >= {low} " \
+        f"(below 2^{high.bit_length()})"
+
+    def parse(text: str) -> int:
+        value = _convert(text, int, what)
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"expected {what}, received {_received(text)}")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def _path(text: str) -> str:
+    """A non-empty path without NUL characters."""
+    if not text.strip() or "\x00" in text:
+        raise argparse.ArgumentTypeError(
+            f"expected a file or folder path, received {_received(text)}")
+    return text
+
+
+_SCHEDULER = re.compile(r"^(?:(?:tcp|tls|ucx|ws|wss)://)?(?:[A-Za-z0-9_.-]+|\[[0-9A-Fa-f:]+\])"
+                        r":[0-9]{1,5}$")
+
+
+def _scheduler(text: str) -> str:
+    """A Dask scheduler address, ``tcp://HOST:PORT`` (or ``HOST:PORT``)."""
+    if not _SCHEDULER.match(text) or not 0 < int(text.rsplit(":", 1)[1]) < 65536:
+        raise argparse.ArgumentTypeError(
+            f"expected a Dask scheduler address such as tcp://HOST:8786, received "
+            f"{_received(text)}")
+    return text
+
+
+ROBOT_HELP = "pa10, pa10_7c, ux150, bx100l, a .toml/.urdf path, or an example-robot-data name"
+"""What a ``robot`` argument accepts (the robot commands and ``view``)."""
+
+
+MAX_SKEW_SAMPLES = 100_000
+"""``skew --samples`` bound (about 1 ms per state for the PA10)."""
+
+
+MAX_SEED = 2**64 - 1
+
+
+MAX_LOG_ROWS = 1_000_000
+"""``simulate``: at most this many logged control steps (~0.66 kB each, so ~0.66 GB)."""
+
+
+MAX_INTEGRATION_STEPS = 10_000_000
+"""``simulate``: at most this many integration steps (a few minutes of RK4)."""
+
+
+LOG_ROW_BYTES = 8 * (1 + 2 * 7 + 4 * 7 + 4 * 3 + 9 + 2 * 6 + 1 + 4) + 7
+"""Bytes of one SimLog row of a 7-joint arm: t, q, q_des, v, v_des, tau, tau_command, four
+3-vectors, the rotation, two wrenches, energy, four monitors and the saturation flags."""

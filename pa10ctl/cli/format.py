@@ -1,0 +1,93 @@
+"""Text and JSON output of the command line, for people and for programs.
+
+Numbers with their units, aligned tables, joint names with their units (rad or m, deg with
+``--deg``), JSON of numpy values, and the "wrote ..." line of the commands that write files.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pa10ctl.support.text import terminal_text
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    return x
+
+
+def _print_json(data: dict[str, Any]) -> None:
+    print(json.dumps(_jsonable(data), indent=2))
+
+
+def _num(x: float, digits: int = 6) -> str:
+    """Fixed-point text without "-0"."""
+    x = float(x)
+    if abs(x) < 0.5 * 10.0 ** -digits:
+        x = 0.0
+    return f"{x:.{digits}f}"
+
+
+def _sci(x: float) -> str:
+    return f"{float(x):.3g}"
+
+
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]], indent: str = "  ",
+           text_last: bool = False) -> str:
+    """Columns right-aligned to their widest cell; the first column (and with ``text_last`` the
+    last) left-aligned."""
+    cells = [list(header), *[list(r) for r in rows]]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
+    left = {0, len(header) - 1} if text_last else {0}
+    lines = []
+    for r in cells:
+        parts = [c.ljust(w) if i in left else c.rjust(w)
+                 for i, (c, w) in enumerate(zip(r, widths, strict=True))]
+        lines.append((indent + "  ".join(parts)).rstrip())
+    return "\n".join(lines)
+
+
+def _labelled(names: Sequence[str], values: Any, digits: int = 6) -> str:
+    return ", ".join(f"{n} {_num(v, digits)}" for n, v in zip(names, values, strict=True))
+
+
+def _joint_units(robot: Any) -> tuple[list[str], list[bool]]:
+    """Moving joint names (terminal-safe) in velocity order and whether each is revolute."""
+    names, revolute = [], []
+    for jid in range(1, robot.model.njoints):
+        joint = robot.model.joints[jid]
+        for _ in range(joint.nv):
+            names.append(terminal_text(str(robot.model.names[jid])))
+            revolute.append("P" not in joint.shortname())
+    return names, revolute
+
+
+def _q_unit(revolute: Sequence[bool], deg: bool) -> str:
+    angle = "deg" if deg else "rad"
+    if all(revolute):
+        return angle
+    return "m" if not any(revolute) else f"{angle} or m"
+
+
+def _wrote(paths: Sequence[Path]) -> str:
+    return "wrote " + ", ".join(terminal_text(str(p)) for p in paths)
+
+
+def _bytes(n: float) -> str:
+    for unit in ("B", "kB", "MB", "GB", "TB", "PB"):
+        if n < 1000.0:
+            return f"{n:.3g} {unit}"
+        n /= 1000.0
+    return f"{n:.3g} EB"

@@ -1,0 +1,91 @@
+"""Progress bars of the long commands (tqdm on stderr).
+
+A bar is drawn only when stdout and stderr are terminals and ``--quiet`` is not given, after a
+delay (2 s, or ``PA10CTL_PROGRESS_DELAY``) so that short runs stay quiet. Work that reports its
+progress drives the bar (``progress(fraction)`` or ``progress(done, total)``); work that does not
+gets a bar of elapsed time (:class:`_Ticker`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from collections.abc import Callable
+from typing import Any
+
+
+def _interactive(args: argparse.Namespace) -> bool:
+    """A progress bar is drawn: stdout and stderr are terminals and no --quiet."""
+    return not getattr(args, "quiet", False) and sys.stderr.isatty() and sys.stdout.isatty()
+
+
+def _bar(args: argparse.Namespace, total: float | None, desc: str, unit: str) -> Any:
+    """A tqdm bar on stderr that appears after 2 s (short runs stay quiet), or None."""
+    if not _interactive(args):
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency
+        return None
+    import shutil
+
+    # shutil falls back to 80 x 24 where the terminal reports no size (tqdm would draw nothing)
+    size = shutil.get_terminal_size()
+    fmt = "{desc}: running, {elapsed} elapsed" if total is None and unit == "s" else None
+    return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, delay=_progress_delay(),
+                leave=False, bar_format=fmt,
+                ncols=min(size.columns, 120), nrows=size.lines)
+
+
+def _progress_delay() -> float:
+    """Seconds before a bar appears: 2, or ``PA10CTL_PROGRESS_DELAY`` (a number >= 0)."""
+    try:
+        delay = float(os.environ.get("PA10CTL_PROGRESS_DELAY", "2"))
+    except ValueError:
+        return 2.0
+    return delay if math.isfinite(delay) and delay >= 0.0 else 2.0
+
+
+def _fraction_progress(bar: Any) -> Callable[[float], None] | None:
+    """A ``progress(fraction)`` callback driving a bar of 100 %."""
+    if bar is None:
+        return None
+
+    def show(fraction: float) -> None:
+        bar.update(round(100.0 * fraction, 1) - bar.n)
+
+    return show
+
+
+class _Ticker:
+    """A bar of elapsed time for work that reports no progress of its own (fuzz)."""
+
+    def __init__(self, bar: Any) -> None:
+        import threading
+
+        self.bar = bar
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self) -> None:
+        import time
+
+        t0 = time.monotonic()
+        while not self.stop.wait(0.5):
+            elapsed = int(time.monotonic() - t0)
+            total = self.bar.total
+            if elapsed > self.bar.n:
+                self.bar.update((min(elapsed, total) if total else elapsed) - self.bar.n)
+
+    def __enter__(self) -> _Ticker:
+        if self.bar is not None:
+            self.thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.bar is not None:
+            self.stop.set()
+            self.thread.join()
+            self.bar.close()

@@ -1,0 +1,161 @@
+"""The program commands: ``replace`` (a taught program converted to another robot, CSV or
+Kawasaki AS) and ``place`` (the search for the new robot's base placement)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pa10ctl.cli.arguments import _Usage
+from pa10ctl.cli.format import _jsonable
+from pa10ctl.errors import InputError
+from pa10ctl.support.arrays import DEG
+from pa10ctl.support.text import terminal_text
+
+
+def _pose_option(values: Sequence[float] | None) -> np.ndarray | None:
+    """``X Y Z R P Y`` [mm, deg] (thesis RPY) -> ``[m, rad]``, or None."""
+    if values is None:
+        return None
+    pose = np.array(values, dtype=float)
+    return np.concatenate([pose[:3] / 1000.0, pose[3:] * DEG])
+
+
+def _torque_options(args: argparse.Namespace) -> Any:
+    """``replace --torques``: the payload, timing and plot of the torque comparison."""
+    from pa10ctl.dynamics.closed_chain import Payload
+    from pa10ctl.replacement import TorqueOptions
+
+    if not args.torques:
+        if (args.payload_mass, args.payload_com, args.payload_inertia, args.step_time,
+                args.torques_plot) != (None,) * 5:
+            raise _Usage("--payload-*/--step-time/--torques-plot: expected --torques with them")
+        return None
+    if args.report is None:
+        raise _Usage("--torques: expected --report REPORT.md (the torque section goes into the "
+                     "report)")
+    com = np.zeros(3) if args.payload_com is None else np.array(args.payload_com) / 1000.0
+    inertia = np.zeros(6) if args.payload_inertia is None else np.array(args.payload_inertia)
+    c, i = com.tolist(), inertia.tolist()
+    payload = Payload(0.0 if args.payload_mass is None else args.payload_mass,
+                      (c[0], c[1], c[2]), (i[0], i[1], i[2], i[3], i[4], i[5]))
+    report = Path(args.report)
+    plot = Path(args.torques_plot) if args.torques_plot else report.with_name(
+        f"{report.stem}_torques.png")
+    return TorqueOptions(payload, 1.0 if args.step_time is None else args.step_time,
+                         args.profile, plot=plot)
+
+
+def _replace_as(args: argparse.Namespace, options: dict[str, Any]) -> int:
+    """``replace PROGRAM.as``: AS save file in and out, segments checked."""
+    from pa10ctl.replacement.as_report import pick_segment, replace_as, write_segment_html
+
+    if args.torques:
+        raise InputError("--torques", "a CSV program (not yet for AS files)", args.program)
+    options["samples"] = args.samples
+    options["tolerance"] = args.segment_tolerance / 1000.0
+    res = replace_as(args.program, args.output, args.source, args.target, args.mode,
+                     report_path=args.report, **options)
+    pages = []
+    if args.html:
+        check = pick_segment(res, args.segment)
+        overlay = write_segment_html(res, check, args.html)
+        pages.append(f"wrote {args.html}: {check.label} with both robots (largest TCP distance "
+                     f"{overlay.max_deviation * 1000:.4g} mm)")
+    summary = {"output": str(args.output), "report": args.report, "header": list(res.header),
+               "segments_failed": [f"{c.label}: {c.reason}" for c in res.failed],
+               "html": pages}
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    for h in res.header:
+        print(h)
+    print(f"wrote {args.output}" + (f" and {args.report}" if args.report else ""))
+    for line in pages:
+        print(line)
+    return 0
+
+
+def cmd_replace(args: argparse.Namespace) -> int:
+    from dataclasses import asdict
+
+    from pa10ctl.replacement import replace_program
+
+    options: dict[str, Any] = {
+        "branch": args.branch, "base_offset": _pose_option(args.base_offset),
+        "tool": _pose_option(args.tool), "check_limits": not args.no_limits}
+    if Path(args.program).suffix.lower() == ".as":
+        return _replace_as(args, options)
+    torque_options = _torque_options(args)
+    done = replace_program(args.program, args.output, args.source, args.target, args.mode,
+                           args.report, torques=torque_options, html_path=args.html, **options)
+    conv, s, cmp = done.conversion, done.summary, done.torques
+    summary: dict[str, Any] = {"output": str(args.output), "report": args.report,
+                               **asdict(s), "flagged": list(s.flagged)}
+    if cmp is not None and torque_options is not None:
+        summary["torques"] = {"plot": str(torque_options.plot), "flags": list(cmp.flags), **{
+            m.robot: {"peak_tau_Nm": m.peak_tau, "peak_qd_deg_s": m.peak_qd / DEG,
+                      "tau_ratio": m.tau_ratio, "qd_ratio": m.qd_ratio}
+            for m in cmp.robots}}
+    if args.json:
+        print(json.dumps(_jsonable(summary), indent=2))
+        return 0
+    t = terminal_text
+    print(f"converted {s.steps} steps, {s.ok} ok ({t(conv.source)} -> {t(conv.target)}, "
+          f"mode {conv.mode}, frame {t(conv.frame)})")
+    if s.max_position_deviation_mm is not None:
+        print(f"max deviation: {s.max_position_deviation_mm:.6g} mm, "
+              f"{s.max_rotation_deviation_deg:.6g} deg")
+    for line in s.flagged:
+        print(f"  {t(line)}")
+    if cmp is not None:
+        for m in cmp.robots:
+            print(f"{t(m.robot)} peak |tau| [N m]: "
+                  + ", ".join(f"{t(n)} {x:.4g}" for n, x in zip(m.joints, m.peak_tau, strict=True)))
+        for line in cmp.flags:
+            print(f"  {t(line)}")
+    if done.overlay_max_deviation is not None:
+        print(f"overlay: max TCP distance {done.overlay_max_deviation * 1000:.6g} mm")
+    print("wrote " + ", ".join(t(str(p)) for p in done.written))
+    return 0
+
+
+def cmd_place(args: argparse.Namespace) -> int:
+    from pa10ctl.replacement import placement as pl
+
+    mm = [np.asarray(v, dtype=float) / 1000.0 for v in (args.x_range, args.y_range, args.height)]
+    yaw = np.asarray(args.yaw_range, dtype=float) * DEG
+    bounds = pl.Bounds((mm[0][0], mm[0][1]), (mm[1][0], mm[1][1]), (yaw[0], yaw[1]),
+                       (mm[2][0], mm[2][1]))
+    for path, what in ((args.report, "--report"), (args.plot, "--plot")):
+        if path is not None and not Path(path).parent.exists():
+            raise InputError(what, "a path in an existing folder", path)
+    res = pl.search_placement(args.program, args.source, args.target, bounds, args.criteria,
+                              seed=args.seed, candidates=args.candidates, top=args.top)
+    png = None
+    if args.plot:
+        from pa10ctl.plots import figure_png
+
+        png = figure_png(pl.placement_figure(res))
+    files: dict[Path, bytes | str] = {}
+    if args.report:
+        files[Path(args.report)] = pl.placement_report(res)
+    if png is not None:
+        files[Path(args.plot)] = png
+    if files:
+        from pa10ctl.support.files import write_outputs
+
+        write_outputs(files, "--report/--plot")
+    if args.json:
+        print(json.dumps([{"x_mm": p.x * 1000, "y_mm": p.y * 1000, "yaw_deg": p.yaw / DEG,
+                           "z_mm": p.z * 1000, "margin": p.margin, "margins": p.margins,
+                           "failing": list(p.failing), "worst": p.worst} for p in res.best],
+                         indent=2))
+    else:
+        print(pl.placement_report(res), end="")
+    return 0

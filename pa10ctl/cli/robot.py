@@ -1,0 +1,269 @@
+"""The commands on one robot: ``urdf``, ``mjcf``, ``fk``, ``ik``, ``dynamics``, ``skew`` and
+``view``.
+
+Each loads the robot (a pa10ctl name, a description or URDF file, an example-robot-data name),
+calls the library and prints text (every quantity with its unit, every pose with its frames) or
+JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pa10ctl.cli.arguments import _Usage
+from pa10ctl.cli.format import (
+    _joint_units,
+    _labelled,
+    _num,
+    _print_json,
+    _q_unit,
+    _sci,
+    _table,
+    _wrote,
+)
+from pa10ctl.errors import InputError, Pa10ctlWarning
+from pa10ctl.support.arrays import DEG
+from pa10ctl.support.text import terminal_text
+
+
+def cmd_urdf(args: argparse.Namespace) -> int:
+    from pa10ctl.description.urdf import write_urdf
+    from pa10ctl.tools.generate import check_urdfs, write_urdfs
+
+    if (args.check or args.write) and (args.description or args.output):
+        raise _Usage("--check and --write take no DESCRIPTION or -o")
+    if args.check:
+        result = check_urdfs()
+        if result.ok:
+            print("urdf/ is up to date")
+            return 0
+        for name in result.differing:
+            print(f"urdf/{name} differs from its description; run `pa10ctl urdf --write`")
+        for name in result.missing:
+            print(f"urdf/{name} is missing; run `pa10ctl urdf --write`")
+        return 1
+    if args.write:
+        written = write_urdfs()
+        print("wrote " + ", ".join(str(p) for p in written) if written else "wrote nothing")
+        return 0
+    if args.description is None:
+        raise _Usage("DESCRIPTION (a .toml file) is required, or --check / --write")
+    out = Path(args.output) if args.output else Path(args.description).with_suffix(".urdf")
+    if not out.parent.exists():
+        raise InputError("-o", "a path in an existing folder", str(out))
+    write_urdf(args.description, out)
+    print(f"wrote {out}")
+    return 0
+
+
+def cmd_mjcf(args: argparse.Namespace) -> int:
+    from pa10ctl.engines.mjcf import write_mjcf
+
+    out = write_mjcf(args.robot, args.output)
+    print(f"wrote {out}")
+    return 0
+
+
+def _robot(args: argparse.Namespace) -> Any:
+    from pa10ctl.model import load
+
+    return load(args.robot)
+
+
+def _warn_outside_limits(robot: Any, q: np.ndarray) -> None:
+    """FK and dynamics are defined beyond the joint limits: evaluate, but say so."""
+    from pa10ctl.errors import JointLimitError
+
+    try:
+        robot.check_limits(robot.check_q(q, "Q"))
+    except JointLimitError as exc:
+        warnings.warn(f"{exc} (evaluated anyway)", Pa10ctlWarning, stacklevel=2)
+
+
+def _joint_values(robot: Any, values: Sequence[float], what: str, size: int,
+                  names: Sequence[str]) -> np.ndarray:
+    """``values`` as a vector of ``size``, or a usage error naming the joints."""
+    if len(values) != size:
+        raise _Usage(f"{what}: expected {size} values for robot '{terminal_text(robot.name)}' "
+                     f"({', '.join(names)}), received {len(values)}")
+    return np.array(values, dtype=float)
+
+
+_THESIS_JOINTS = [f"theta{i}" for i in range(1, 7)]
+
+
+def _pose_text(robot: Any, pose: Any, thesis: bool, deg: bool) -> str:
+    k, unit = (1.0 / DEG, "deg") if deg else (1.0, "rad")
+    if thesis:
+        frames = ("thesis frame {6}", "thesis frame {0}")
+    else:
+        frames = (f"tool frame '{terminal_text(robot.tool_frame)}'",
+                  "the base frame (the model's world frame)")
+    short = ("{6}", "{0}") if thesis else ("tool", "base")
+    R = np.asarray(pose.rotation)
+    rows = [[f"{axis}", *(_num(R[i, j]) for j in range(3))] for i, axis in enumerate("xyz")]
+    return "\n".join([
+        f"robot {terminal_text(robot.name)}: pose of {frames[0]} in {frames[1]}",
+        f"  position [m]: x {_num(pose.position[0])}, y {_num(pose.position[1])}, "
+        f"z {_num(pose.position[2])}",
+        f"  ZYZ Euler angles [{unit}]: phi {_num(pose.zyz[0] * k)}, theta {_num(pose.zyz[1] * k)},"
+        f" psi {_num(pose.zyz[2] * k)}",
+        f"  rotation matrix (columns: the {short[0]} frame's axes in the {short[1]} frame):",
+        _table(["", "x", "y", "z"], rows, indent="    ")])
+
+
+def cmd_fk(args: argparse.Namespace) -> int:
+    from pa10ctl import kinematics
+
+    robot = _robot(args)
+    names, revolute = _joint_units(robot)
+    scale = DEG if args.deg else 1.0
+    if args.thesis:
+        from pa10ctl.robots import pa10 as pa10_thesis
+
+        q = _joint_values(robot, args.q, "Q", 6, _THESIS_JOINTS) * scale
+        pose = pa10_thesis.fk_thesis_pose(robot, q)
+        _warn_outside_limits(robot, pa10_thesis.thesis_to_native(q))
+    else:
+        if robot.nq != robot.nv:
+            names = [f"q{i + 1}" for i in range(robot.nq)]
+        q = _joint_values(robot, args.q, "Q", robot.nq, names)
+        q = q * np.where(revolute, scale, 1.0) if robot.nq == robot.nv else q * scale
+        pose = kinematics.fk(robot, q)
+        _warn_outside_limits(robot, q)
+    if args.json:
+        k = 1.0 / DEG if args.deg else 1.0
+        _print_json({"position": pose.position, "rotation": pose.rotation, "zyz": pose.zyz * k})
+    else:
+        print(_pose_text(robot, pose, args.thesis, args.deg))
+    return 0
+
+
+def cmd_ik(args: argparse.Namespace) -> int:
+    from pa10ctl.robots import pa10 as pa10_thesis
+
+    robot = _robot(args)
+    xyz = np.array(args.xyz, dtype=float)
+    zyz = np.array(args.zyz, dtype=float) * (DEG if args.deg else 1.0)
+    result = pa10_thesis.ik_all(robot, xyz, zyz, thesis=args.thesis)
+    k, unit = (1.0 / DEG, "deg") if args.deg else (1.0, "rad")
+    if args.json:
+        _print_json({"solutions": [np.asarray(s.q) * k for s in result],
+                     "branches": [s.branch for s in result],
+                     "near_singular": [s.near_singular for s in result]})
+        return 0
+    names = _THESIS_JOINTS if args.thesis else _joint_units(robot)[0]
+    frames = ("thesis frame {6}", "thesis frame {0}") if args.thesis else (
+        f"tool frame '{terminal_text(robot.tool_frame)}'", "the base frame")
+    print(f"robot {terminal_text(robot.name)}: {len(result)} IK solution"
+          f"{'' if len(result) == 1 else 's'} for {frames[0]} in {frames[1]} at position [m] "
+          f"({', '.join(_num(x) for x in xyz)}), ZYZ [{unit}] "
+          f"({', '.join(_num(a * k) for a in zyz)})")
+    header = ["#", *(f"{n} [{unit}]" for n in names), "sigma_min", "branch"]
+    rows = [[str(i + 1), *(_num(x * k, 4) for x in s.q), _sci(s.sigma_min),
+             s.branch + (" (near singular)" if s.near_singular else "")]
+            for i, s in enumerate(result)]
+    print(_table(header, rows, text_last=True))
+    return 0
+
+
+def cmd_dynamics(args: argparse.Namespace) -> int:
+    from pa10ctl import dynamics
+
+    robot = _robot(args)
+    names, revolute = _joint_units(robot)
+    if robot.nq != robot.nv:
+        raise InputError("ROBOT", "a robot with one configuration value per velocity "
+                         "(no continuous or free joints)", f"nq {robot.nq}, nv {robot.nv}")
+    scale = np.where(revolute, DEG if args.deg else 1.0, 1.0)
+    q = _joint_values(robot, args.q, "Q", robot.nq, names) * scale
+    v = np.zeros(robot.nv) if args.v is None else _joint_values(
+        robot, args.v, "--v", robot.nv, names) * scale
+    q = robot.check_q(q, "Q")
+    _warn_outside_limits(robot, q)
+    terms = dynamics.terms(robot, q, v)
+    if args.json:
+        _print_json({"M": terms.M, "C": terms.C, "g": terms.g, "nle": terms.nle})
+        return 0
+    unit_q = _q_unit(revolute, args.deg)
+    tau = "N m" if all(revolute) else ("N" if not any(revolute) else "N m or N")
+    mixed = "" if all(revolute) else " (rows/columns of prismatic joints in kg m or kg)"
+    qs = np.asarray(args.q, dtype=float)
+    vs = np.zeros(robot.nv) if args.v is None else np.asarray(args.v, dtype=float)
+    print(f"robot {terminal_text(robot.name)} at q [{unit_q}]: {_labelled(names, qs, 4)}")
+    print(f"  v [{unit_q}/s]: {_labelled(names, vs, 4)}")
+    print(f"M(q), joint-space mass matrix [kg m^2]{mixed}:")
+    print(_table(["", *names], [[n, *(_num(x) for x in row)] for n, row in zip(
+        names, terms.M, strict=True)], indent="    "))
+    print(f"C(q, v), Coriolis and centrifugal matrix [kg m^2/s]{mixed}:")
+    print(_table(["", *names], [[n, *(_num(x) for x in row)] for n, row in zip(
+        names, terms.C, strict=True)], indent="    "))
+    print(f"g(q), gravity torques [{tau}]: {_labelled(names, terms.g)}")
+    print(f"nle = C(q, v) v + g(q) [{tau}]: {_labelled(names, terms.nle)}")
+    return 0
+
+
+def cmd_skew(args: argparse.Namespace) -> int:
+    from pa10ctl import dynamics
+
+    robot = _robot(args)
+    result = dynamics.skew_check(robot, samples=args.samples, seed=args.seed)
+    if args.json:
+        _print_json({"max_residual": result.max_residual, "samples": result.samples,
+                     "relative": result.relative})
+        return 0
+    print(f"robot {terminal_text(robot.name)}: N = Mdot - 2C over {result.samples} random "
+          f"states (seed {args.seed})")
+    print(f"  max |N + N^T|: {result.max_residual:.3g} kg m^2/s")
+    print(f"  relative to max |Mdot| + 2 max |C|: {result.relative:.3g}")
+    return 0
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    import signal
+    import time
+
+    from pa10ctl.viz import Viewer
+
+    robot = _robot(args)
+    if args.q:
+        names, revolute = _joint_units(robot)
+        q = _joint_values(robot, args.q, "Q", robot.nq, names)
+        if robot.nq == robot.nv:
+            q = q * np.where(revolute, DEG if args.deg else 1.0, 1.0)
+        q = robot.check_q(q, "Q")
+    else:
+        q = robot.neutral()
+    if args.html is not None:
+        viewer = Viewer(robot, title=f"pa10ctl view {robot.name}")
+        viewer.display(q)
+        print(_wrote([viewer.save_html(args.html)]))
+        return 0
+
+    def stop(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    # Ctrl-C (SIGINT, even where a shell started us with it ignored) and SIGTERM stop cleanly.
+    previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        with Viewer(robot, live=True, port=args.port) as viewer:
+            viewer.display(q)
+            if viewer.port != viewer.requested_port:
+                print(f"port {viewer.requested_port} is in use; using port {viewer.port}")
+            print(f"Meshcat viewer of {terminal_text(robot.name)} at {viewer.url} "
+                  "(Ctrl-C stops it)", flush=True)
+            try:
+                while True:
+                    time.sleep(0.5)
+            except KeyboardInterrupt:
+                print("viewer stopped", flush=True)
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    return 0

@@ -1,0 +1,76 @@
+"""The tool commands: ``bench`` (performance figures), ``sweep`` (parameter grids on a Dask
+cluster) and ``fuzz`` (the file inputs under hostile data)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from pa10ctl.cli.format import _jsonable, _wrote
+from pa10ctl.cli.progress import _bar, _Ticker
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from pa10ctl.tools import bench
+
+    bar = _bar(args, None, "bench", "step")  # its total is known at the first report
+
+    def progress(done: int, total: int) -> None:
+        if bar is not None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+    try:
+        result = bench.run_bench(quick=args.quick, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    if args.json:
+        print(json.dumps(_jsonable(result), indent=2))
+    else:
+        print(bench.format_bench(result))
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from pa10ctl.tools import sweep
+
+    grid = sweep.parse_grid(args.grid)
+    bar: Any = None
+
+    def progress(done: int, total: int) -> None:
+        nonlocal bar
+        if bar is None:  # made at the first finished run: after the cluster's own messages
+            bar = _bar(args, total, f"sweep {args.experiment}", "run") or False
+        if bar:
+            bar.update(done - bar.n)
+
+    try:
+        result = sweep.run_sweep(
+            args.experiment, grid, args.out, samples=args.samples,
+            param_error=args.param_error / 100.0, seed=args.seed, workers=args.workers,
+            scheduler=args.scheduler, progress=progress)
+    finally:
+        if bar:
+            bar.close()
+    print(f"{result.runs} runs on {result.workers} workers in {result.wall_s:.1f} s")
+    print(_wrote([result.csv] + ([result.png] if result.png is not None else [])))
+    return 0
+
+
+def cmd_fuzz(args: argparse.Namespace) -> int:
+    import contextlib
+    import io
+
+    from pa10ctl.tools.fuzz import run_from_args
+
+    total = None if args.minutes is None else round(60.0 * args.minutes)
+    report = io.StringIO()  # printed after the bar is gone
+    try:
+        with _Ticker(_bar(args, total, "fuzz", "s")), contextlib.redirect_stdout(report):
+            status = run_from_args(args)
+    finally:
+        sys.stdout.write(report.getvalue())
+    return status
