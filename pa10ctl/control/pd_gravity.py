@@ -11,40 +11,19 @@ from typing import Any
 
 import pinocchio as pin
 
-from pa10ctl import native
-from pa10ctl.control.base import Array, gain_matrix
-from pa10ctl.control.joint_space import JointSpaceController, JointTarget
-from pa10ctl.model import Robot
-from pa10ctl.native import twins
+from pa10ctl.control.base import Array
+from pa10ctl.control.joint_space import JointPDController
 
 __all__ = ["PDGravity"]
 
 
-class PDGravity(JointSpaceController):
-    """PD plus gravity compensation.
+class PDGravity(JointPDController):
+    """PD plus gravity compensation on the model ``robot`` (its ``g(q)``), towards ``target`` (a
+    constant configuration or a joint trajectory), with K_P ``kp`` [N m/rad] and K_D ``kd``
+    [N m s/rad]; arguments as :class:`~pa10ctl.control.joint_space.JointPDController`."""
 
-    Args:
-        robot: the model used for ``g(q)``.
-        target: a constant configuration, or a joint trajectory.
-        kp: K_P [N m/rad].
-        kd: K_D [N m s/rad].
-    """
-
-    def __init__(self, robot: Robot, target: JointTarget, kp: object, kd: object) -> None:
-        super().__init__(robot, target)
-        self.kp = gain_matrix(kp, self.nv, "kp")
-        self.kd = gain_matrix(kd, self.nv, "kd")
-        self._attach_native()
-
-    def _native_twin(self) -> Any:
-        """The compiled law (this class only: a subclass may override the Python one)."""
-        if type(self) is not PDGravity:
-            return None
-        ref = twins.joint_reference(self)
-        if ref is None:
-            return None
-        model = native.native_model(self.robot)
-        return native.core().PDGravity(model, ref, self.kp, self.kd)
+    def _native_law(self, core: Any, model: Any, ref: Any) -> Any:
+        return core.PDGravity(model, ref, self.kp, self.kd)
 
     def python_step(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
         """PD + g(q) for time ``t`` [s]."""
