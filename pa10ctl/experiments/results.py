@@ -12,8 +12,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import sys
-import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -162,33 +160,10 @@ def write_result(result: ExperimentResult, out: Path | str, plot_frame: Frame = 
     return [Path(out) / p.name for p in sorted(paths, key=lambda p: order.get(p.name, 2))]
 
 
-def _import_meshcat_visualizer() -> None:
-    """Import ``pinocchio.visualize`` (the viewer's robot geometry) without its Viser backend.
-
-    The package's ``__init__`` imports every backend; the Viser one imports trimesh, and with
-    it SciPy and NetworkX (about 1.5 s, most of the viewer's start-up), although pa10ctl only
-    uses the Meshcat backend. While ``pinocchio.visualize`` is imported here, ``import trimesh``
-    fails as if trimesh were absent, which the Viser module expects: it then reports Viser as
-    unavailable in this process (pinocchio's ``ViserVisualizer`` refuses to start). Nothing
-    changes when ``pinocchio.visualize`` or trimesh is already imported.
-    """
-    if "pinocchio.visualize" in sys.modules or "trimesh" in sys.modules:
-        return
-    sys.modules["trimesh"] = None  # type: ignore[assignment]  # import -> ImportError
-    try:
-        with warnings.catch_warnings():  # meshcat 0.3.2 imports a deprecated pyzmq module
-            warnings.simplefilter("ignore", DeprecationWarning)
-            import pinocchio.visualize  # noqa: F401
-    finally:
-        del sys.modules["trimesh"]
-
-
 def write_viewer(result: ExperimentResult, path: Path | str) -> Path:
     """A self-contained Meshcat page animating the run (tool path, desired path, wrench), titled
     with the experiment, with a legend and play/pause/time controls (looping)."""
     from pa10ctl.viz import Viewer
-
-    _import_meshcat_visualizer()
 
     log = result.log
     title = (f"{result.summary.get('experiment', result.name)}: robot {result.robot.name}, "

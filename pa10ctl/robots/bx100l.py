@@ -28,7 +28,6 @@ from pa10ctl.poses import dh_matrices
 from pa10ctl.robots.kawasaki import (
     IKSolutions,
     SphericalWristArm,
-    as_steps,
     as_transforms,
     geometry_rows,
 )
@@ -104,7 +103,6 @@ class BX100LKinematics(SphericalWristArm[BX100LGeometry]):
         """Link matrices of rows 1, 2, 3A, 3B, 4, 5A, 5B ``(N, 4, 4)`` for program values
         ``q (N, >=5)`` (frames 5B: thesis eqs. 3.23/3.24, corrected z row)."""
         g = self.g
-        q = as_steps(q, 5)
         th = q + np.array(g.offsets[:5])
         al = g.alphas
         rows = [

@@ -102,7 +102,8 @@ class SphericalWristArm(Generic[_G]):
     Subclasses set ``name`` (that of the shipped description, ``robots/<name>.toml``) and
     ``geometry_type`` (their geometry, read by its ``from_description(desc)``, with ``offsets``:
     the six program-to-DH angle offsets [rad]) and implement ``_rows(q) -> list of (N, 4, 4)``
-    link matrices up to frame 5B.
+    link matrices up to frame 5B for program values ``q (N, >=5)``, already checked by
+    :func:`as_steps`.
 
     Args:
         geometry: the arm's constants [m], [rad].
@@ -128,7 +129,7 @@ class SphericalWristArm(Generic[_G]):
         """The cumulative frames of the DH rows, each ``(N, 4, 4)`` [m], for program values."""
         out: list[Array] = []
         T: Array | None = None
-        for A in self._rows(q):
+        for A in self._rows(as_steps(q, 5)):
             T = A if T is None else T @ A
             out.append(T)
         return out

@@ -31,7 +31,6 @@ from pa10ctl.poses import dh_matrices
 from pa10ctl.robots.kawasaki import (
     IKSolutions,
     SphericalWristArm,
-    as_steps,
     as_transforms,
     geometry_rows,
 )
@@ -106,7 +105,6 @@ class UX150Kinematics(SphericalWristArm[UX150Geometry]):
         """Link matrices of rows 1, 1TRANS, 2A, 2B, 3, 4, 5A, 5B ``(N, 4, 4)`` [m] (frame 5B:
         thesis eqs. 3.21/3.22, corrected p_z)."""
         g = self.g
-        q = as_steps(q, 5)
         n = len(q)
         zero = np.zeros(n)
         x1 = g.L * np.sin(q[:, 1]) + g.c_r      # X1, Table 3.1

@@ -28,6 +28,7 @@ camera framing and the stick figures.
 
 from __future__ import annotations
 
+import sys
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -59,6 +60,29 @@ __all__ = ["LABEL_HEIGHT", "Viewer", "write_html"]
 
 LABEL_HEIGHT = 0.05
 """Default height of a text label in the scene [m]."""
+
+
+def _meshcat_visualizer() -> type:
+    """Pinocchio's ``MeshcatVisualizer``, imported without the Viser backend of its package.
+
+    The package's ``__init__`` imports every backend; the Viser one imports trimesh, and with
+    it SciPy and NetworkX (about 1.5 s, most of the viewer's start-up), although pa10ctl only
+    uses the Meshcat backend. While ``pinocchio.visualize`` is imported here, ``import trimesh``
+    fails as if trimesh were absent, which the Viser module expects: it then reports Viser as
+    unavailable in this process (pinocchio's ``ViserVisualizer`` refuses to start). Nothing
+    changes when ``pinocchio.visualize`` or trimesh is already imported.
+    """
+    if "pinocchio.visualize" not in sys.modules and "trimesh" not in sys.modules:
+        sys.modules["trimesh"] = None  # type: ignore[assignment]  # import -> ImportError
+        try:
+            with warnings.catch_warnings():  # meshcat 0.3.2 imports a deprecated pyzmq module
+                warnings.simplefilter("ignore", DeprecationWarning)
+                import pinocchio.visualize  # noqa: F401
+        finally:
+            del sys.modules["trimesh"]
+    from pinocchio.visualize import MeshcatVisualizer
+
+    return MeshcatVisualizer  # type: ignore[no-any-return]
 
 
 class Viewer(Playback):
@@ -178,7 +202,7 @@ class Viewer(Playback):
         Raises:
             ViewerError: the robot has no visual geometry.
         """
-        from pinocchio.visualize import MeshcatVisualizer
+        MeshcatVisualizer = _meshcat_visualizer()
 
         geom = robot.visual_model
         if geom is None or geom.ngeoms == 0:
