@@ -68,6 +68,11 @@ def test_bench_json_has_every_figure(quick_json: dict) -> None:  # type: ignore[
         for key in ("rnea_us", "crba_us", "aba_us", "step_us"):
             assert _positive(r[key]), (name, key, r[key])
     assert [res["scaling"][n]["nv"] for n in bench.SCALING_ROBOTS] == [6, 7, 9, 38]
+    assert set(res["startup"]) == {"help", "fk"}  # quick: no demo
+    for name, r in res["startup"].items():
+        assert _positive(r["command_s"]) and _positive(r["reference_s"]), (name, r)
+        assert r["ratio"] == pytest.approx(r["command_s"] / r["reference_s"])
+        assert r["met"] is (r["ratio"] <= r["target"])
 
 
 def test_bench_text_report(capsys: pytest.CaptureFixture[str]) -> None:
@@ -80,9 +85,13 @@ def test_bench_text_report(capsys: pytest.CaptureFixture[str]) -> None:
         "replace": {"steps_per_s": 5.0},
         "scaling": {"pa10": {"nv": 6, "rnea_us": 1.0, "crba_us": 1.0, "aba_us": 1.0,
                              "step_us": 1.0}},
+        "startup": {"demo": {"command": ["demo"], "command_s": 6.0, "reference_s": 0.5,
+                             "ratio": 12.0, "target": 15.0, "repeats": 5, "load": [1.0, 1.5],
+                             "met": True}},
     }
     text = bench.format_bench(result)
     assert "RTB not available: not installed" in text
+    assert "pa10ctl demo    6.00 s vs  0.50 s:  12.0x (target <= 15x: met)" in text
     assert "experiment C (RK4, 1 kHz) 3.0x" in text
 
 
@@ -133,10 +142,10 @@ def test_without_rtb_the_bench_says_so_and_goes_on(load_robot, monkeypatch) -> N
 def test_run_bench_reports_its_steps_up_to_the_total() -> None:
     calls: list[tuple[int, int]] = []
     tiny = bench.BenchSettings(repeats=3, number=5, sim_duration=0.02, passive_duration=0.02,
-                               replace_steps=20)
+                               replace_steps=20, startup=("help",), startup_repeats=1)
     result = bench.run_bench(settings=tiny, scaling_robots=("pa10",),
                              progress=lambda done, total: calls.append((done, total)))
     (total,) = {t for _, t in calls}  # one total, known from the first report on
-    # 1 (RTB check, cases) + the timed cases + sim + replace + 1 scaling robot
-    assert total == 1 + len(result["controllers"]) + len(result["reference_steps"]) + 2 + 1
+    # 1 (RTB check, cases) + the timed cases + sim + replace + start-up + 1 scaling robot
+    assert total == 1 + len(result["controllers"]) + len(result["reference_steps"]) + 3 + 1
     assert [d for d, _ in calls] == list(range(1, total + 1))  # every step, rising to the total

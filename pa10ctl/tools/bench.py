@@ -14,6 +14,9 @@ measures, on the 6-DOF ``pa10``:
 * ``replace``: robot-program conversion throughput [steps/s].
 * ``scaling``: RNEA, CRBA, ABA and one computed-torque step against the number of DOF (pa10,
   pa10_7c, panda, talos).
+* ``startup``: wall time of ``pa10ctl --help``, ``pa10ctl fk`` and (not with ``quick``)
+  ``pa10ctl demo`` (:attr:`BenchSettings.startup`) against ``python -c "import pinocchio"``, medians of runs taken in turn
+  (:func:`~pa10ctl.tools.startup.startup_ratios`), with the issue's target ratios.
 
 Every time is the median of many repetitions measured with :func:`time.perf_counter_ns`; each
 repetition runs the call ``number`` times back to back and divides, so the clock's own cost is
@@ -47,6 +50,7 @@ from pa10ctl.errors import InputError
 from pa10ctl.model import Robot, load
 from pa10ctl.spatial import Array
 from pa10ctl.tools.rtb_model import PinocchioCall, check_rtb, rtb_equivalent, rtb_robot, rtb_state
+from pa10ctl.tools.startup import StartupRatio, format_startup, startup_ratios
 
 __all__ = [
     "BenchSettings",
@@ -74,6 +78,8 @@ class BenchSettings:
         sim_duration: simulated time of the real-time-factor runs [s].
         passive_duration: simulated time of the passive fall [s].
         replace_steps: program length for the conversion throughput.
+        startup: the commands whose start-up is timed (keys of
+            :data:`pa10ctl.tools.startup.COMMANDS`); startup_repeats: runs of each.
     """
 
     repeats: int = 41
@@ -81,12 +87,14 @@ class BenchSettings:
     sim_duration: float = 5.0
     passive_duration: float = 10.0
     replace_steps: int = 20000
+    startup: tuple[str, ...] = ("help", "fk", "demo")
+    startup_repeats: int = 5
 
     @classmethod
     def quick(cls) -> BenchSettings:
         """Settings that keep the whole bench under ~20 s on a small machine."""
         return cls(repeats=11, number=100, sim_duration=0.5, passive_duration=1.0,
-                   replace_steps=2000)
+                   replace_steps=2000, startup=("help", "fk"), startup_repeats=2)
 
 
 @dataclass(frozen=True)
@@ -745,13 +753,15 @@ def run_bench(quick: bool = False, settings: BenchSettings | None = None,
     generic = _generic_cases(robot, twin, s)
     cases = _controller_cases(robot, twin, s) or generic
     references = generic if cases is not generic else []
-    steps = _Steps(1 + len(cases) + len(references) + 2 + len(scaling_robots), progress)
+    steps = _Steps(1 + len(cases) + len(references) + 3 + len(scaling_robots), progress)
     steps.done()
     controllers = _time_cases(cases, st, steps.done)
     reference = _time_cases(references, st, steps.done)
     sim = _sim_figures(robot, st)
     steps.done()
     replace = _replace_figures(st)
+    steps.done()
+    startup = startup_ratios(st.startup, repeats=st.startup_repeats)
     steps.done()
     return {
         "machine": machine_info(),
@@ -763,6 +773,7 @@ def run_bench(quick: bool = False, settings: BenchSettings | None = None,
         "sim": sim,
         "replace": replace,
         "scaling": _scaling_figures(st, scaling_robots, steps.done),
+        "startup": {name: {**asdict(r), "met": r.met} for name, r in startup.items()},
     }
 
 
@@ -887,4 +898,8 @@ def format_bench(result: dict[str, Any]) -> str:
                      f"{r['aba_us']:7.1f} {r['step_us']:7.1f} "
                      f"{_fmt(r.get('joint_inverse_dynamics_us')):>8s} "
                      f"{_fmt(r.get('operational_space_us')):>10s}")
+    startup = {name: StartupRatio(**{k: v for k, v in r.items() if k != "met"})
+               for name, r in result.get("startup", {}).items()}
+    if startup:
+        lines.append("\n" + format_startup(startup).rstrip("\n"))
     return "\n".join(lines)
