@@ -15,8 +15,9 @@ measures, on the 6-DOF ``pa10``:
 * ``scaling``: RNEA, CRBA, ABA and one computed-torque step against the number of DOF (pa10,
   pa10_7c, panda, talos).
 * ``startup``: wall time of ``pa10ctl --help``, ``pa10ctl fk`` and (not with ``quick``)
-  ``pa10ctl demo`` (:attr:`BenchSettings.startup`) against ``python -c "import pinocchio"``, medians of runs taken in turn
-  (:func:`~pa10ctl.tools.startup.startup_ratios`), with the issue's target ratios.
+  ``pa10ctl demo`` (:attr:`BenchSettings.startup`) against ``python -c "import pinocchio"``,
+  medians of runs taken in turn (:func:`~pa10ctl.tools.startup.startup_ratios`), with the
+  target ratios of the first-hour issue.
 
 Every time is the median of many repetitions measured with :func:`time.perf_counter_ns`; each
 repetition runs the call ``number`` times back to back and divides, so the clock's own cost is
