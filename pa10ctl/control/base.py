@@ -8,8 +8,9 @@ different, "true" robot), then called at its own rate by the simulator::
 
 ``wrench`` is the measured 6-vector ``h = [f; mu]`` [N, N m] that the tool exerts *on the
 environment*, expressed in the world frame at the tool point (thesis eq. 2.37); the robot feels
-``-h``, i.e. the joint torque ``-J^T h``. :func:`wrench_to_joint_torque` is the one place that maps
-a wrench to joint torques.
+``-h``, i.e. the joint torque ``-J^T h``. :func:`wrench_to_joint_torque` is the one place where a
+controller maps a wrench to joint torques (the simulated plant gives ``-h`` to ABA as the external
+force on the tool's joint instead: the same dynamics, without a Jacobian per integration stage).
 
 Each controller owns its own ``pin.Data`` (so it never clobbers the simulator's), preallocates its
 work arrays, and exposes what the log should record: ``reference_position`` (the desired tool

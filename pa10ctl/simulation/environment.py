@@ -3,7 +3,8 @@
 Sign convention (thesis eq. 2.37, stated once in the README): an environment returns
 ``h = [f; mu]`` [N, N m],
 the wrench the *tool exerts on the environment*, in the world frame at the tool point. The robot
-feels ``-h`` (joint torque ``-J^T h``, see :func:`pa10ctl.control.base.wrench_to_joint_torque`).
+feels ``-h`` (joint torque ``-J^T h``, see :func:`pa10ctl.control.base.wrench_to_joint_torque`;
+the plant hands it to ABA as the external force on the tool's joint, which is the same).
 
 * :class:`PrescribedForce`: the thesis' force profile (§4.3.1): 0 until ``t_start`` = 1 s, then a
   linear ramp to its full value at ``t_full`` = 5 s (the ramp shape is only in the missing
