@@ -161,6 +161,20 @@ def zyz_rate_matrix(angles: Array) -> Array:
     return np.array([[0.0, -sp, cp * st], [0.0, cp, sp * st], [1.0, 0.0, ct]])
 
 
+def zyz_rate_matrix_dot(angles: Array, rates: Array) -> Array:
+    """``dT/dt`` of :func:`zyz_rate_matrix` at ZYZ angles ``phi`` [rad] moving at ``rates``
+    [rad/s] (thesis eq. 2.13 needs ``Tdot phidot``)."""
+    phi, theta = _sized(angles, (3,), "angles")[:2]
+    dphi, dtheta = _sized(rates, (3,), "rates")[:2]
+    cp, sp = np.cos(phi), np.sin(phi)
+    ct, st = np.cos(theta), np.sin(theta)
+    return np.array([
+        [0.0, -cp * dphi, -sp * st * dphi + cp * ct * dtheta],
+        [0.0, -sp * dphi, cp * st * dphi + sp * ct * dtheta],
+        [0.0, 0.0, -st * dtheta],
+    ])
+
+
 def zyx_matrix(angles: Array) -> Array:
     """ZYX Euler angles (yaw about z, pitch about y, roll about x) [rad]: ``Rz Ry Rx``."""
     angles = _sized(angles, (3,), "angles")
@@ -183,6 +197,8 @@ def skew(v: Array) -> Array:
 
 
 def wrap_angle(angle: Array | float) -> Array:
-    """Wrap angles [rad] to (-pi, pi]."""
+    """Wrap angles [rad] to (-pi, pi]; an angle already in that range is returned unchanged
+    (bit for bit: ``pi - (pi - a)`` would cost a small angle its last digits)."""
     a = np.asarray(angle, dtype=float)
-    return np.asarray(np.pi - np.mod(np.pi - a, 2.0 * np.pi))
+    inside = (a > -np.pi) & (a <= np.pi)
+    return np.asarray(np.where(inside, a, np.pi - np.mod(np.pi - a, 2.0 * np.pi)))

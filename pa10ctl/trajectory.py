@@ -268,20 +268,15 @@ class CartesianLine:
         self.law: TimeLaw = law
         self.start = _check_start(start)
         self._delta = self.p1 - self.p0
-        # Python floats for evaluate(): three 3-vectors cost less as scalar math than as numpy
-        self._p0_f = tuple(self.p0.tolist())
-        self._delta_f = tuple(self._delta.tolist())
 
     constant_orientation = True
 
     def evaluate(self, t: float, out: CartesianReference) -> None:
         """Write the reference at time ``t`` [s] into ``out``."""
         s, ds, dds = time_law(self.law, t - self.start, self.duration)
-        x0, y0, z0 = self._p0_f
-        dx, dy, dz = self._delta_f
-        out.position[:] = (dx * s + x0, dy * s + y0, dz * s + z0)
-        out.velocity[:] = (dx * ds, dy * ds, dz * ds)
-        out.acceleration[:] = (dx * dds, dy * dds, dz * dds)
+        out.position[:] = self.p0 + s * self._delta
+        out.velocity[:] = ds * self._delta
+        out.acceleration[:] = dds * self._delta
         out.rotation[:] = self.rotation
         out.angular_velocity.fill(0.0)
         out.angular_acceleration.fill(0.0)

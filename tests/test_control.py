@@ -15,7 +15,6 @@ from pa10ctl.control import (
     SlotineLi,
     gain_matrix,
 )
-from pa10ctl.control.task_space import zyz_rate_matrix_dot
 from pa10ctl.errors import InputError
 from pa10ctl.model import Robot
 from pa10ctl.simulation import simulate
@@ -297,32 +296,6 @@ def test_gain_matrix_validation() -> None:
         with pytest.raises(InputError):
             gain_matrix(bad, 3, "kp")
     assert gain_matrix(0.0, 2, "ka", allow_zero=True).sum() == 0.0
-
-
-def test_float_zyz_algebra_matches_the_matrix_forms(rng) -> None:
-    """The per-step ZYZ code (floats) against pa10ctl.spatial and numpy linear algebra."""
-    from pa10ctl.control.task_space import _Zyz, zyz_angles
-    from pa10ctl.spatial import rot_z, zyz_from_matrix, zyz_rate_matrix
-
-    rotations = [pin.exp3(rng.normal(size=3)) for _ in range(50)]
-    rotations += [np.eye(3), np.diag([-1.0, 1.0, -1.0]), rot_z(np.pi), rot_z(-np.pi)]
-    for R in rotations:
-        np.testing.assert_allclose(zyz_angles(R), zyz_from_matrix(R), atol=1e-15)
-    for _ in range(20):
-        phi = rng.uniform(-np.pi, np.pi, 3)
-        phi[1] = rng.uniform(0.1, 3.0)
-        rates, w = rng.normal(size=3), rng.normal(size=3)
-        T = zyz_rate_matrix(phi)
-        z = _Zyz(phi[0], phi[1])
-        np.testing.assert_allclose(z.apply(*rates), T @ rates, atol=1e-14)
-        np.testing.assert_allclose(z.apply_transpose(*w), T.T @ w, atol=1e-14)
-        np.testing.assert_allclose(z.solve(*w), np.linalg.solve(T, w), rtol=1e-12, atol=1e-12)
-        Tdot = zyz_rate_matrix_dot(phi, rates)
-        np.testing.assert_allclose(z.dot_rates(*rates), Tdot @ rates, atol=1e-14)
-        # and Tdot itself against a central difference of T along the rates
-        h = 1e-6
-        fd = (zyz_rate_matrix(phi + h * rates) - zyz_rate_matrix(phi - h * rates)) / (2 * h)
-        np.testing.assert_allclose(Tdot, fd, atol=1e-8)
 
 
 def test_a_controller_or_trajectory_for_another_robot_is_refused(load_robot) -> None:  # type: ignore[no-untyped-def]

@@ -7,7 +7,16 @@ import pytest
 
 from pa10ctl import poses
 from pa10ctl.errors import InputError
-from pa10ctl.spatial import rot_x, rot_y, rot_z, rpy_matrix, zyz_from_matrix, zyz_matrix
+from pa10ctl.spatial import (
+    rot_x,
+    rot_y,
+    rot_z,
+    rpy_matrix,
+    zyz_from_matrix,
+    zyz_matrix,
+    zyz_rate_matrix,
+    zyz_rate_matrix_dot,
+)
 
 DEG = np.pi / 180.0
 CONVENTIONS = ("thesis_rpy", "zyx", "oat", "urdf_rpy")
@@ -118,3 +127,14 @@ def test_bad_input_is_refused() -> None:
         poses.matrix_to_pose(np.eye(3))
     with pytest.raises(InputError, match="'x', 'y' or 'z'"):
         poses.rot("w", 0.0)  # type: ignore[arg-type]
+
+
+def test_zyz_rate_matrix_dot_is_the_time_derivative_of_t(rng: np.random.Generator) -> None:
+    """``Tdot`` (thesis eq. 2.13) against a central difference of ``T(phi)`` along the rates."""
+    for _ in range(20):
+        phi = rng.uniform(-np.pi, np.pi, 3)
+        phi[1] = rng.uniform(0.1, 3.0)
+        rates = rng.normal(size=3)
+        h = 1e-6
+        fd = (zyz_rate_matrix(phi + h * rates) - zyz_rate_matrix(phi - h * rates)) / (2 * h)
+        np.testing.assert_allclose(zyz_rate_matrix_dot(phi, rates), fd, atol=1e-8)

@@ -17,7 +17,7 @@ speed: :func:`ikeura_damping` gives the damping that falls as the partner moves 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -27,10 +27,13 @@ from pa10ctl.control.base import (
     gain_matrix,
     wrench_to_joint_torque,
 )
-from pa10ctl.control.task_space import Orientation, TaskSpaceController
+from pa10ctl.control.task_space import TaskSpaceController, TaskSpaceOptions
 from pa10ctl.errors import InputError
 from pa10ctl.model import Robot
 from pa10ctl.trajectory import CartesianLine
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["Admittance", "IkeuraDamping", "ikeura_damping"]
 
@@ -78,9 +81,9 @@ class Admittance(TaskSpaceController):
         ka: stiffness K_a [N/m] (0 allowed).
         kp_inner, kd_inner: inner-loop gains [1/s^2], [1/s] (6-D).
         compensate_force: add ``J^T h`` to the torque (exact inner loop with a good sensor).
-        orientation: the orientation error; it, ``damping``, ``damping_threshold``, ``posture``,
-            ``posture_kp``, ``posture_kd``, ``sigma_every`` and ``sigma_watch`` are those of
-            :class:`~pa10ctl.control.task_space.TaskSpaceController`.
+        options: the task-space options, by keyword (``orientation``, ``damping``,
+            ``damping_threshold``, ``posture``, ``posture_kp``, ``posture_kd``, ``sigma_every``,
+            ``sigma_watch``): see :class:`~pa10ctl.control.task_space.TaskSpaceController`.
     """
 
     monitor_names: tuple[str, ...] = ("sigma_min", "zyz_sin_theta", "damping", "admittance_damping")
@@ -89,13 +92,9 @@ class Admittance(TaskSpaceController):
         self, robot: Robot, trajectory: CartesianLine, ma: object,
         da: float | Callable[[float], float], ka: object = 0.0, kp_inner: object = 400.0,
         kd_inner: object = 40.0, compensate_force: bool = True,
-        orientation: Orientation = "zyz", damping: float = 0.0,
-        damping_threshold: float = 0.04, posture: object | None = None,
-        posture_kp: float = 25.0, posture_kd: float = 10.0, sigma_every: int = 10,
-        sigma_watch: float = 0.1,
+        **options: Unpack[TaskSpaceOptions],
     ) -> None:
-        super().__init__(robot, trajectory, orientation, damping, damping_threshold, posture,
-                         posture_kp, posture_kd, sigma_every, sigma_watch)
+        super().__init__(robot, trajectory, **options)
         self.ma = gain_matrix(ma, 3, "ma")
         self._ma_inv: Array = np.linalg.inv(self.ma).astype(np.float64)
         self.da: float | Callable[[float], float]

@@ -22,7 +22,7 @@ Units: M_d [kg] (and [kg m^2] for the orientation rows), K_D [N s/m], K_P [N/m].
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -32,9 +32,12 @@ from pa10ctl.control.base import (
     gain_matrix,
     wrench_to_joint_torque,
 )
-from pa10ctl.control.task_space import Orientation, TaskSpaceController
+from pa10ctl.control.task_space import TaskSpaceController, TaskSpaceOptions
 from pa10ctl.model import Robot
 from pa10ctl.trajectory import CartesianLine
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["Impedance"]
 
@@ -49,20 +52,16 @@ class Impedance(TaskSpaceController):
         kd: desired damping K_D [N s/m].
         kp: desired stiffness K_P [N/m].
         force_measurement: True for eqs. 2.48/2.49, False for eq. 2.42.
-        orientation: the orientation error; it, ``damping``, ``damping_threshold``, ``posture``,
-            ``posture_kp``, ``posture_kd``, ``sigma_every`` and ``sigma_watch`` are those of
-            :class:`~pa10ctl.control.task_space.TaskSpaceController`.
+        options: the task-space options, by keyword (``orientation``, ``damping``,
+            ``damping_threshold``, ``posture``, ``posture_kp``, ``posture_kd``, ``sigma_every``,
+            ``sigma_watch``): see :class:`~pa10ctl.control.task_space.TaskSpaceController`.
     """
 
     def __init__(
         self, robot: Robot, trajectory: CartesianLine, md: object, kd: object, kp: object,
-        force_measurement: bool = True, orientation: Orientation = "zyz",
-        damping: float = 0.0, damping_threshold: float = 0.04, posture: object | None = None,
-        posture_kp: float = 25.0, posture_kd: float = 10.0, sigma_every: int = 10,
-        sigma_watch: float = 0.1,
+        force_measurement: bool = True, **options: Unpack[TaskSpaceOptions],
     ) -> None:
-        super().__init__(robot, trajectory, orientation, damping, damping_threshold, posture,
-                         posture_kp, posture_kd, sigma_every, sigma_watch)
+        super().__init__(robot, trajectory, **options)
         self.md = gain_matrix(md, 6, "md")
         self.kd = gain_matrix(kd, 6, "kd", allow_zero=True)
         self.kp = gain_matrix(kp, 6, "kp", allow_zero=True)

@@ -9,15 +9,18 @@ SO(3)-log orientation, sigma_min monitor, damped least squares, null-space postu
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 
 from pa10ctl.control.base import Array, gain_matrix
-from pa10ctl.control.task_space import Orientation, TaskSpaceController
+from pa10ctl.control.task_space import TaskSpaceController, TaskSpaceOptions
 from pa10ctl.model import Robot
 from pa10ctl.trajectory import CartesianLine
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["OperationalSpaceInverseDynamics"]
 
@@ -30,19 +33,16 @@ class OperationalSpaceInverseDynamics(TaskSpaceController):
         trajectory: tool reference.
         kp: K_P [1/s^2] (scalar, 6 diagonal values or 6x6).
         kd: K_D [1/s].
-        orientation: the orientation error; it, ``damping``, ``damping_threshold``, ``posture``,
-            ``posture_kp``, ``posture_kd``, ``sigma_every`` and ``sigma_watch`` are those of
-            :class:`~pa10ctl.control.task_space.TaskSpaceController`.
+        options: the task-space options, by keyword (``orientation``, ``damping``,
+            ``damping_threshold``, ``posture``, ``posture_kp``, ``posture_kd``, ``sigma_every``,
+            ``sigma_watch``): see :class:`~pa10ctl.control.task_space.TaskSpaceController`.
     """
 
     def __init__(
         self, robot: Robot, trajectory: CartesianLine, kp: object, kd: object,
-        orientation: Orientation = "zyz", damping: float = 0.0, damping_threshold: float = 0.04,
-        posture: object | None = None, posture_kp: float = 25.0, posture_kd: float = 10.0,
-        sigma_every: int = 10, sigma_watch: float = 0.1,
+        **options: Unpack[TaskSpaceOptions],
     ) -> None:
-        super().__init__(robot, trajectory, orientation, damping, damping_threshold, posture,
-                         posture_kp, posture_kd, sigma_every, sigma_watch)
+        super().__init__(robot, trajectory, **options)
         self.kp = gain_matrix(kp, 6, "kp")
         self.kd = gain_matrix(kd, 6, "kd")
         self._alpha = np.zeros(self.nv)

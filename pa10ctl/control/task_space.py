@@ -14,10 +14,11 @@ The acceleration command: given a desired task acceleration ``xdd*``, solve
 ``J_A alpha = xdd* - Jdot_A qdot`` (thesis eq. 2.35). It is solved in geometric form,
 ``J alpha = [pdd*; T phidd* + Tdot phidot] - Jdot qdot``, which is the same equation multiplied by
 ``T_A``; ``Jdot qdot`` is the tool's classical acceleration at zero joint acceleration
-(``pin.getFrameClassicalAcceleration`` after ``forwardKinematics(q, qdot, 0)``). The 3x3 ZYZ
-algebra (``T``, ``T^{-1}``, ``Tdot phidot``) is written out in closed form on Python floats: it
-runs every control step, where a ``numpy.linalg.solve`` of a 3x3 costs more than the whole
-Pinocchio kinematics.
+(``pin.getFrameClassicalAcceleration`` after ``forwardKinematics(q, qdot, 0)``).
+
+The laws run compiled (:mod:`pa10ctl.native`); the Python methods below are their oracle,
+written as the equations read: numpy vectors and matrices, ``T`` from
+:func:`pa10ctl.spatial.zyz_rate_matrix` and ``numpy.linalg.solve`` for every inverse.
 
 Singularities: the smallest singular value ``sigma_min`` of the geometric Jacobian is logged
 (monitor ``sigma_min``). With ``damping > 0`` a damped-least-squares solve is used, with the damping
@@ -54,11 +55,9 @@ Pinocchio calls per step: ``forwardKinematics(q, v, 0)``, ``computeJointJacobian
 
 from __future__ import annotations
 
-import math
 from abc import abstractmethod
-from typing import Any, Literal
+from typing import Any, Literal, TypedDict
 
-import eigenpy
 import numpy as np
 import pinocchio as pin
 
@@ -67,92 +66,41 @@ from pa10ctl.control.base import Array, Controller, gain_matrix
 from pa10ctl.errors import InputError, SingularityError
 from pa10ctl.model import Robot
 from pa10ctl.native import twins
+from pa10ctl.spatial import wrap_angle, zyz_from_matrix, zyz_rate_matrix, zyz_rate_matrix_dot
 from pa10ctl.trajectory import CartesianLine, CartesianReference
 
-__all__ = ["Orientation", "TaskSpaceController", "zyz_angles", "zyz_rate_matrix_dot"]
+__all__ = ["Orientation", "TaskSpaceController", "TaskSpaceOptions", "zyz_rate_matrix_dot"]
 
 Orientation = Literal["zyz", "log"]
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_TWO_PI = 2.0 * math.pi
-_DIAG6 = np.diag_indices(6)
 _ZYZ_DEGENERATE = 1e-12  # sin(theta) below which phi is set to 0 (as pa10ctl.spatial does)
 
-Vec3 = tuple[float, float, float]
+
+class TaskSpaceOptions(TypedDict, total=False):
+    """The keyword options every task-space law takes (those of :class:`TaskSpaceController`):
+    ``orientation``, ``damping``, ``damping_threshold``, ``posture``, ``posture_kp``,
+    ``posture_kd``, ``sigma_every``, ``sigma_watch``."""
+
+    orientation: Orientation
+    damping: float
+    damping_threshold: float
+    posture: object | None
+    posture_kp: float
+    posture_kd: float
+    sigma_every: int
+    sigma_watch: float
 
 
-def zyz_rate_matrix_dot(angles: Array, rates: Array) -> Array:
-    """``dT/dt`` for the ZYZ rate matrix ``T(phi)`` at angles ``phi`` [rad], rates [rad/s]."""
-    phi, theta = angles[0], angles[1]
-    dphi, dtheta = rates[0], rates[1]
-    cp, sp = np.cos(phi), np.sin(phi)
-    ct, st = np.cos(theta), np.sin(theta)
-    return np.array([
-        [0.0, -cp * dphi, -sp * st * dphi + cp * ct * dtheta],
-        [0.0, -sp * dphi, cp * st * dphi + sp * ct * dtheta],
-        [0.0, 0.0, -st * dtheta],
-    ])
+def _zyz_rates(T: Array, angles: Array, omega: Array) -> Array:
+    """``phidot = T(phi)^{-1} omega`` (thesis eq. 2.12) [rad/s].
 
-
-def _wrap1(a: float) -> float:
-    """``a`` wrapped to (-pi, pi] (as :func:`pa10ctl.spatial.wrap_angle`)."""
-    return a + _TWO_PI if a <= -math.pi else a
-
-
-def zyz_angles(R: Array) -> Vec3:
-    """ZYZ angles ``(phi, theta, psi)`` [rad] of ``R`` on floats, theta in [0, pi].
-
-    The same values as :func:`pa10ctl.spatial.zyz_from_matrix` (positive-theta branch, angles
-    wrapped to (-pi, pi], phi = 0 at the representation singularity), without numpy overhead.
+    Raises:
+        SingularityError: ``sin(theta) = 0``, where ``T`` has no inverse.
     """
-    (r00, _r01, r02), (r10, _r11, r12), (r20, r21, r22) = R.tolist()
-    s_theta = math.hypot(r02, r12)
-    if s_theta < _ZYZ_DEGENERATE:
-        if r22 > 0.0:
-            return 0.0, 0.0, _wrap1(math.atan2(r10, r00))
-        return 0.0, math.pi, _wrap1(math.atan2(r10, -r00))
-    return (_wrap1(math.atan2(r12, r02)), math.atan2(s_theta, r22),
-            _wrap1(math.atan2(r21, -r20)))
-
-
-class _Zyz:
-    """``T(phi)`` of thesis eq. 2.11 (corrected, spec §4.5) at fixed angles, on floats."""
-
-    __slots__ = ("ct", "sp", "cp", "st")
-
-    def __init__(self, phi: float, theta: float) -> None:
-        self.cp, self.sp = math.cos(phi), math.sin(phi)
-        self.ct, self.st = math.cos(theta), math.sin(theta)
-
-    def apply(self, y0: float, y1: float, y2: float) -> Vec3:
-        """``T y``."""
-        cp, sp, st = self.cp, self.sp, self.st
-        return -sp * y1 + cp * st * y2, cp * y1 + sp * st * y2, y0 + self.ct * y2
-
-    def apply_transpose(self, w0: float, w1: float, w2: float) -> Vec3:
-        """``T^T w``."""
-        cp, sp, st = self.cp, self.sp, self.st
-        return w2, -sp * w0 + cp * w1, cp * st * w0 + sp * st * w1 + self.ct * w2
-
-    def solve(self, w0: float, w1: float, w2: float) -> Vec3:
-        """``T^{-1} w`` (angle rates from an angular velocity); singular at sin(theta) = 0."""
-        cp, sp, st = self.cp, self.sp, self.st
-        if st == 0.0:
-            raise SingularityError("the ZYZ rate matrix T(phi)", 0.0, _ZYZ_DEGENERATE,
-                                   "theta = 0 or pi; use orientation='log'")
-        dpsi = (cp * w0 + sp * w1) / st
-        return w2 - self.ct * dpsi, -sp * w0 + cp * w1, dpsi
-
-    def dot_rates(self, d0: float, d1: float, d2: float) -> Vec3:
-        """``Tdot(phi, phidot) phidot`` with ``phidot = (d0, d1, d2)``."""
-        cp, sp, ct, st = self.cp, self.sp, self.ct, self.st
-        return (-cp * d0 * d1 + (-sp * st * d0 + cp * ct * d1) * d2,
-                -sp * d0 * d1 + (cp * st * d0 + sp * ct * d1) * d2,
-                -st * d1 * d2)
-
-    def matrix(self, out: Array) -> None:
-        """Write ``T`` into the 3x3 ``out``."""
-        cp, sp, st = self.cp, self.sp, self.st
-        out[:] = ((0.0, -sp, cp * st), (0.0, cp, sp * st), (1.0, 0.0, self.ct))
+    if np.sin(angles[1]) == 0.0:
+        raise SingularityError("the ZYZ rate matrix T(phi)", 0.0, _ZYZ_DEGENERATE,
+                               "theta = 0 or pi; use orientation='log'")
+    return np.asarray(np.linalg.solve(T, omega), dtype=float)
 
 
 class TaskSpaceController(Controller):
@@ -183,6 +131,7 @@ class TaskSpaceController(Controller):
         self,
         robot: Robot,
         trajectory: CartesianLine,
+        *,
         orientation: Orientation = "zyz",
         damping: float = 0.0,
         damping_threshold: float = 0.04,
@@ -223,10 +172,6 @@ class TaskSpaceController(Controller):
         # the log reads the reference through these (evaluated in place, no copy per step)
         self.reference_position = self.ref.position
         self.reference_velocity = self.ref.velocity
-        # a trajectory at constant orientation: the reference ZYZ angles are computed once
-        self._constant_orientation = bool(getattr(trajectory, "constant_orientation", False))
-        self._zyz_ref: Vec3 | None = None
-        self._lu = eigenpy.PartialPivLU(6)
         self.e = np.zeros(6)
         self.de = np.zeros(6)
         self.xdd_ref = np.zeros(6)
@@ -235,14 +180,9 @@ class TaskSpaceController(Controller):
         self.position = np.zeros(3)
         self.velocity = np.zeros(3)
         self.rotation = np.eye(3)
-        self._zyz = _Zyz(0.0, 0.5 * math.pi)
-        self._zyz_drift: Vec3 = (0.0, 0.0, 0.0)
+        self.T = zyz_rate_matrix(np.array([0.0, 0.5 * np.pi, 0.0]))  # T(phi) of the last step
+        self.T_dot_rates = np.zeros(3)  # Tdot(phi, phidot) phidot of the last step
         self._zero = np.zeros(self.nv)
-        self._b = np.zeros(6)
-        self._h_task = np.zeros(6)
-        self._e_null = np.zeros(self.nv)
-        self._a0 = np.zeros(self.nv)
-        self._r6 = np.zeros(6)
 
     def _native_twin(self) -> Any:
         """:meth:`_native_law` on the native line (None: the core cannot represent the
@@ -287,125 +227,86 @@ class TaskSpaceController(Controller):
             self._native.reset(q, v)
 
     def update(self, t: float, q: Array, v: Array) -> None:
-        """Reference, tool kinematics, pose error and error rate at ``(t, q, v)``."""
+        """Reference, tool kinematics, pose error ``e = x_d - x`` and its rate at ``(t, q, v)``."""
         m, d, fid = self.model, self.data, self.frame_id
-        ref, e, de = self.ref, self.e, self.de
+        ref = self.ref
         self.trajectory.evaluate(t, ref)
         pin.forwardKinematics(m, d, q, v, self._zero)
         pin.computeJointJacobians(m, d)
-        oMf = pin.updateFramePlacement(m, d, fid)  # = d.oMf[fid], without a second lookup
+        oMf = pin.updateFramePlacement(m, d, fid)
         self.J = pin.getFrameJacobian(m, d, fid, _LWA)
-        twist = pin.getFrameVelocity(m, d, fid, _LWA).vector  # [v; omega]
-        self.drift = pin.getFrameClassicalAcceleration(m, d, fid, _LWA).vector
-        self.position = position = oMf.translation
-        self.rotation = oMf.rotation
-        self.velocity = velocity = twist[:3]
-        omega = twist[3:]
-        np.subtract(ref.position, position, out=e[:3])
-        np.subtract(ref.velocity, velocity, out=de[:3])
-        xdd_ref = self.xdd_ref
-        xdd_ref[:3] = ref.acceleration
+        twist = pin.getFrameVelocity(m, d, fid, _LWA).vector  # [pdot; omega]
+        self.drift = pin.getFrameClassicalAcceleration(m, d, fid, _LWA).vector  # Jdot qdot
+        self.position, self.rotation = oMf.translation, oMf.rotation
+        self.velocity, omega = twist[:3], twist[3:]
+        self.e[:3] = ref.position - self.position
+        self.de[:3] = ref.velocity - self.velocity
+        self.xdd_ref[:3] = ref.acceleration
         if self.orientation == "zyz":
             self._update_zyz(omega)
         else:
             self.monitor[1] = np.nan
-            e[3:] = pin.log3(ref.rotation @ self.rotation.T)
-            np.subtract(ref.angular_velocity, omega, out=de[3:])
-            xdd_ref[3:] = ref.angular_acceleration
+            self.e[3:] = pin.log3(ref.rotation @ self.rotation.T)  # e_o = log(R_d R^T)
+            self.de[3:] = ref.angular_velocity - omega
+            self.xdd_ref[3:] = ref.angular_acceleration
 
     def _update_zyz(self, omega: Array) -> None:
         """The ZYZ rows of ``e``, ``de``, ``xdd_ref`` (thesis eqs. 2.11–2.13, spec §6.3)."""
         ref = self.ref
-        phi, theta, psi = zyz_angles(self.rotation)
-        T = _Zyz(phi, theta)
-        w0, w1, w2 = omega.tolist()
-        dphi, dtheta, dpsi = T.solve(w0, w1, w2)
-        self._zyz = T
-        self._zyz_drift = T.dot_rates(dphi, dtheta, dpsi)
-        self.monitor[1] = T.st
-        if self._constant_orientation:
-            # constant reference orientation: phidot_d = phidd_d = 0, angles computed once
-            if self._zyz_ref is None:
-                self._zyz_ref = zyz_angles(ref.rotation)
-            phi_d, theta_d, psi_d = self._zyz_ref
-            if math.sin(theta_d) == 0.0:  # as _Zyz.solve: T_d is singular
-                _Zyz(phi_d, theta_d).solve(0.0, 0.0, 0.0)
-            r0 = r1 = r2 = 0.0
-            self.xdd_ref[3:].fill(0.0)
-        else:
-            # phidot_d = T_d^-1 omega_d, phidd_d = T_d^-1 (omegadot_d - Tdot_d phidot_d)
-            phi_d, theta_d, psi_d = zyz_angles(ref.rotation)
-            Td = _Zyz(phi_d, theta_d)
-            u0, u1, u2 = ref.angular_velocity.tolist()
-            r0, r1, r2 = Td.solve(u0, u1, u2)
-            c0, c1, c2 = Td.dot_rates(r0, r1, r2)
-            a0, a1, a2 = ref.angular_acceleration.tolist()
-            self.xdd_ref[3:] = Td.solve(a0 - c0, a1 - c1, a2 - c2)
-        e0, e1, e2 = phi_d - phi, theta_d - theta, psi_d - psi
-        self.e[3:] = (e0 - _TWO_PI * round(e0 / _TWO_PI), e1 - _TWO_PI * round(e1 / _TWO_PI),
-                      e2 - _TWO_PI * round(e2 / _TWO_PI))
-        self.de[3:] = (r0 - dphi, r1 - dtheta, r2 - dpsi)
+        phi = zyz_from_matrix(self.rotation)
+        self.T = zyz_rate_matrix(phi)  # omega = T(phi) phidot (2.11)
+        phidot = _zyz_rates(self.T, phi, omega)  # (2.12)
+        self.T_dot_rates = zyz_rate_matrix_dot(phi, phidot) @ phidot
+        self.monitor[1] = np.sin(phi[1])
+        # the reference: phidot_d = T_d^-1 omega_d, phidd_d = T_d^-1 (omegadot_d - Tdot_d phidot_d)
+        phi_d = zyz_from_matrix(ref.rotation)
+        T_d = zyz_rate_matrix(phi_d)
+        phidot_d = _zyz_rates(T_d, phi_d, ref.angular_velocity)
+        phidd_d = _zyz_rates(T_d, phi_d, ref.angular_acceleration
+                             - zyz_rate_matrix_dot(phi_d, phidot_d) @ phidot_d)
+        self.e[3:] = wrap_angle(phi_d - phi)
+        self.de[3:] = phidot_d - phidot
+        self.xdd_ref[3:] = phidd_d
 
     def task_wrench(self, wrench: Array) -> Array:
-        """``h_A = T_A^T h`` (thesis eq. 2.45): the wrench in task coordinates.
-
-        Returns a controller-owned array (overwritten at the next call).
-        """
+        """``h_A = T_A^T h = [f; T^T mu]`` (thesis eq. 2.45): the wrench in task coordinates."""
         if self.orientation == "log":
             return wrench
-        out = self._h_task
-        f0, f1, f2, m0, m1, m2 = wrench.tolist()
-        out[:] = (f0, f1, f2, *self._zyz.apply_transpose(m0, m1, m2))
-        return out
+        return np.concatenate([wrench[:3], self.T.T @ wrench[3:]])
 
     def joint_acceleration(self, q: Array, v: Array, xdd: Array, out: Array) -> None:
         """Solve ``J_A alpha = xdd - Jdot_A qdot`` for ``alpha`` (thesis eq. 2.35) into ``out``.
+
+        In geometric form: ``J alpha = b``, ``b = [pdd; T phidd + Tdot phidot] - Jdot qdot``.
 
         Args:
             q, v: the state passed to :meth:`update` (already evaluated).
             xdd: desired task acceleration (6,) in task coordinates.
             out: (nv,) joint acceleration [rad/s^2].
         """
-        b = self._b
+        b = xdd - self.drift
         if self.orientation == "zyz":
-            x0, x1, x2, y0, y1, y2 = xdd.tolist()
-            d0, d1, d2, d3, d4, d5 = self.drift.tolist()
-            t0, t1, t2 = self._zyz.apply(y0, y1, y2)
-            c0, c1, c2 = self._zyz_drift
-            b[:] = (x0 - d0, x1 - d1, x2 - d2, (t0 + c0) - d3, (t1 + c1) - d4, (t2 + c2) - d5)
-        else:
-            np.subtract(xdd, self.drift, out=b)
+            b[3:] = self.T @ xdd[3:] + self.T_dot_rates - self.drift[3:]
         J = self.J
+        lam2 = self._lambda2(J)
         if not self.redundant:
-            lam2 = self._lambda2(J)
-            lu = self._lu
             if lam2 > 0.0:
                 # damped least squares: alpha = J^T (J J^T + lambda^2 I)^{-1} b
-                A = J @ J.T
-                A[_DIAG6] += lam2
-                lu.compute(A)
-                np.dot(J.T, lu.solve(b), out=out)
+                out[:] = J.T @ np.linalg.solve(J @ J.T + lam2 * np.eye(6), b)
             else:
-                lu.compute(J)
-                out[:] = lu.solve(b)
+                out[:] = np.linalg.solve(J, b)
             return
-        lam2 = self._lambda2(J)
+        # redundant: alpha = Jbar b + (I - Jbar J) alpha_0 = alpha_0 + Jbar (b - J alpha_0),
+        # Jbar = B^{-1} J^T (J B^{-1} J^T + lambda^2 I)^{-1} (Khatib 1987)
         Minv = pin.computeMinverse(self.model, self.data, q)
-        Minv = np.triu(Minv) + np.triu(Minv, 1).T
+        Minv = np.triu(Minv) + np.triu(Minv, 1).T  # Pinocchio fills the upper triangle
         MJt = Minv @ J.T
-        Lambda_inv = J @ MJt
-        Lambda_inv[_DIAG6] += lam2
         if self.posture is None:
             self.posture = np.array(q, dtype=float)
-        self.difference(q, self.posture, self._e_null)
-        a0 = self._a0
-        np.dot(self.posture_kp, self._e_null, out=a0)
-        a0 -= self.posture_kd @ v
-        # alpha = Jbar b + (I - Jbar J) a0 = a0 + Jbar (b - J a0)
-        np.dot(J, a0, out=self._r6)
-        np.subtract(b, self._r6, out=self._r6)
-        np.dot(MJt, np.linalg.solve(Lambda_inv, self._r6), out=out)
-        out += a0
+        e_null = np.zeros(self.nv)
+        self.difference(q, self.posture, e_null)
+        a0 = self.posture_kp @ e_null - self.posture_kd @ v  # alpha_0
+        out[:] = a0 + MJt @ np.linalg.solve(J @ MJt + lam2 * np.eye(6), b - J @ a0)
 
     def _lambda2(self, J: Array) -> float:
         """The DLS damping ``lambda^2`` at this step; refreshes the sigma_min monitor when due
@@ -422,11 +323,12 @@ class TaskSpaceController(Controller):
         monitor[0] = sigma_min
         lam2 = 0.0
         if sigma_min < self.damping_threshold:
+            # lambda^2 = d^2 (1 - (sigma / eps)^2) (Chiaverini 1997)
             lam2 = self.damping**2 * (1.0 - (sigma_min / self.damping_threshold) ** 2)
-        monitor[2] = math.sqrt(lam2)
-        return lam2
+        monitor[2] = np.sqrt(lam2)
+        return float(lam2)
 
 
 def _sigma_min(J: Array) -> float:
     """Smallest singular value of ``J`` (6 x nv, nv >= 6)."""
-    return float(eigenpy.BDCSVD(J).singularValues()[-1])
+    return float(np.linalg.svd(J, compute_uv=False)[-1])

@@ -428,6 +428,8 @@ def _controller_factories(robot: Robot) -> dict[str, Callable[[], Any]]:
             kwargs: dict[str, Any] = {}
             ok = True
             for pname, par in list(inspect.signature(cls.__init__).parameters.items())[1:]:
+                if par.kind in (par.VAR_POSITIONAL, par.VAR_KEYWORD):  # options: defaults
+                    continue
                 if pname == "robot":
                     kwargs[pname] = robot
                 elif pname in ("trajectory", "target", "reference"):
