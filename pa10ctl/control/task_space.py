@@ -91,6 +91,12 @@ class TaskSpaceOptions(TypedDict, total=False):
     sigma_watch: float
 
 
+def _singular_zyz() -> SingularityError:
+    """The error of a singular ZYZ rate matrix, raised by the Python and the native law alike."""
+    return SingularityError("the ZYZ rate matrix T(phi)", 0.0, _ZYZ_DEGENERATE,
+                            "theta = 0 or pi; use orientation='log'")
+
+
 def _zyz_rates(T: Array, angles: Array, omega: Array) -> Array:
     """``phidot = T(phi)^{-1} omega`` (thesis eq. 2.12) [rad/s].
 
@@ -98,8 +104,7 @@ def _zyz_rates(T: Array, angles: Array, omega: Array) -> Array:
         SingularityError: ``sin(theta) = 0``, where ``T`` has no inverse.
     """
     if np.sin(angles[1]) == 0.0:
-        raise SingularityError("the ZYZ rate matrix T(phi)", 0.0, _ZYZ_DEGENERATE,
-                               "theta = 0 or pi; use orientation='log'")
+        raise _singular_zyz()
     return np.asarray(np.linalg.solve(T, omega), dtype=float)
 
 
@@ -209,8 +214,7 @@ class TaskSpaceController(Controller):
         try:
             self._native.compute(t, q, v, wrench, out)
         except ArithmeticError as exc:
-            raise SingularityError("the ZYZ rate matrix T(phi)", 0.0, _ZYZ_DEGENERATE,
-                                   "theta = 0 or pi; use orientation='log'") from exc
+            raise _singular_zyz() from exc
 
     @abstractmethod
     def python_step(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
