@@ -29,6 +29,7 @@ from typing import Literal, get_args
 import numpy as np
 
 from pa10ctl.errors import InputError
+from pa10ctl.spatial import canonical_angle
 from pa10ctl.support.arrays import Array
 
 __all__ = [
@@ -113,7 +114,9 @@ def angles_to_matrix(angles: Array, convention: AngleConvention = "thesis_rpy") 
 
 
 def matrix_to_angles(R: Array, convention: AngleConvention = "thesis_rpy") -> Array:
-    """Rotation matrices ``(..., 3, 3)`` -> three angles ``(..., 3)`` [rad] (see module doc)."""
+    """Rotation matrices ``(..., 3, 3)`` -> three angles ``(..., 3)`` [rad] (see module doc),
+    canonical (:func:`~pa10ctl.spatial.canonical_angle`: a half turn is +pi, whatever the
+    round-off of ``R``)."""
     _check(convention)
     R = np.asarray(R, dtype=float)
     if R.shape[-2:] != (3, 3):
@@ -125,7 +128,7 @@ def matrix_to_angles(R: Array, convention: AngleConvention = "thesis_rpy") -> Ar
         pitch = np.arctan2(-R[..., 2, 0], R[..., 0, 0] * cr + R[..., 1, 0] * sr)
         yaw = np.arctan2(-R[..., 1, 2] * cr + R[..., 0, 2] * sr,
                          R[..., 1, 1] * cr - R[..., 0, 1] * sr)
-        return np.stack([roll, pitch, yaw], -1)
+        return canonical_angle(np.stack([roll, pitch, yaw], -1))
     if convention in ("zyx", "urdf_rpy"):
         c2 = np.hypot(R[..., 0, 0], R[..., 1, 0])
         y = np.arctan2(-R[..., 2, 0], c2)
@@ -134,7 +137,7 @@ def matrix_to_angles(R: Array, convention: AngleConvention = "thesis_rpy") -> Ar
         # At the singularity put the whole rotation into x: R = Ry(+-pi/2) Rx(x).
         x = np.where(sing, np.arctan2(-R[..., 1, 2], R[..., 1, 1]),
                      np.arctan2(R[..., 2, 1], R[..., 2, 2]))
-        out = np.stack([z, y, x], -1)
+        out = canonical_angle(np.stack([z, y, x], -1))
         return out[..., ::-1] if convention == "urdf_rpy" else out
     s2 = np.hypot(R[..., 0, 2], R[..., 1, 2])
     sing = s2 < _SINGULAR
@@ -145,7 +148,7 @@ def matrix_to_angles(R: Array, convention: AngleConvention = "thesis_rpy") -> Ar
     t_sing = np.where(R[..., 2, 2] > 0, np.arctan2(R[..., 1, 0], R[..., 0, 0]),
                       np.arctan2(R[..., 1, 0], R[..., 1, 1]))
     t = np.where(sing, t_sing, np.arctan2(R[..., 2, 1], -R[..., 2, 0]))
-    return np.stack([o, a, t], -1)
+    return canonical_angle(np.stack([o, a, t], -1))
 
 
 def pose_to_matrix(pose: Array, convention: AngleConvention = "thesis_rpy") -> Array:

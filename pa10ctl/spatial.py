@@ -120,9 +120,10 @@ def zyz_from_matrix(R: Array, positive_theta: bool = True) -> Array:
         positive_theta: take the branch with theta in (0, pi) (else (-pi, 0)).
 
     At theta = 0 or pi (the representation singularity) phi is set to 0 and the rotation about z
-    is carried by psi.
+    is carried by psi. The angles are canonical (:func:`canonical_angle`): a half turn is pi,
+    whichever side of it the round-off of ``R`` fell.
     """
-    return np.asarray(wrap_angle(_zyz_raw(_sized(R, (3, 3), "R"), positive_theta)), dtype=float)
+    return canonical_angle(_zyz_raw(_sized(R, (3, 3), "R"), positive_theta))
 
 
 def _zyz_raw(R: Array, positive_theta: bool) -> Array:
@@ -182,12 +183,14 @@ def zyx_matrix(angles: Array) -> Array:
 
 
 def zyx_from_matrix(R: Array) -> Array:
-    """Inverse of :func:`zyx_matrix` (z, y, x angles) [rad], middle angle in [-pi/2, pi/2]."""
+    """Inverse of :func:`zyx_matrix` (z, y, x angles) [rad], middle angle in [-pi/2, pi/2], the
+    others canonical (:func:`canonical_angle`)."""
     R = _sized(R, (3, 3), "R")
     pitch = np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0]))
     if np.hypot(R[0, 0], R[1, 0]) < 1e-12:
-        return np.array([np.arctan2(-R[0, 1], R[1, 1]), pitch, 0.0])
-    return np.array([np.arctan2(R[1, 0], R[0, 0]), pitch, np.arctan2(R[2, 1], R[2, 2])])
+        return canonical_angle(np.array([np.arctan2(-R[0, 1], R[1, 1]), pitch, 0.0]))
+    return canonical_angle(
+        np.array([np.arctan2(R[1, 0], R[0, 0]), pitch, np.arctan2(R[2, 1], R[2, 2])]))
 
 
 def skew(v: Array) -> Array:
@@ -202,3 +205,22 @@ def wrap_angle(angle: Array | float) -> Array:
     a = np.asarray(angle, dtype=float)
     inside = (a > -np.pi) & (a <= np.pi)
     return np.asarray(np.where(inside, a, np.pi - np.mod(np.pi - a, 2.0 * np.pi)))
+
+
+HALF_TURN_ROUND_OFF = 1e-12
+"""Distance from -pi [rad] within which an angle is taken for the half turn +pi.
+
+Far above the round-off of an angle computed from a rotation matrix (a few 1e-16 rad), far below
+anything a robot can resolve."""
+
+
+def canonical_angle(angle: Array | float) -> Array:
+    """Angles [rad] in (-pi, pi], with a half turn always +pi.
+
+    :func:`wrap_angle`, and then an angle within :data:`HALF_TURN_ROUND_OFF` of -pi becomes pi:
+    ``atan2(-1e-16, -1)`` and ``atan2(+1e-16, -1)`` are the same half turn, and which side of it
+    the round-off of a rotation matrix falls on depends on the processor. Euler angles computed
+    here are canonical, so what is printed or compared does not flip between -180 and 180 deg.
+    """
+    a = wrap_angle(angle)
+    return np.asarray(np.where(a <= -np.pi + HALF_TURN_ROUND_OFF, np.pi, a), dtype=float)

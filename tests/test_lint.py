@@ -9,6 +9,11 @@ from pathlib import Path
 
 import pytest
 
+try:
+    import tomllib
+except ImportError:  # Python 3.10
+    import tomli as tomllib
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -32,3 +37,46 @@ def test_mypy_is_clean() -> None:
     result = subprocess.run([*_tool("mypy")], cwd=ROOT, capture_output=True, text=True,
                             timeout=600)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+JUDGES = ("ruff", "mypy", "sphinx", "myst-parser", "docutils")
+"""The tools whose verdict can fail a test by their version alone."""
+
+
+def _extra(name: str) -> dict[str, str]:
+    """The requirements of an extra of pyproject.toml, by distribution name."""
+    import re
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))["project"]
+    out = {}
+    for req in project["optional-dependencies"][name]:
+        m = re.match(r"^([A-Za-z0-9_.\-]+)(\[[^\]]*\])?\s*(.*)$", req)
+        assert m is not None, req
+        out[m.group(1).lower()] = m.group(3).strip()
+    return out
+
+
+@pytest.mark.parametrize("judge", JUDGES)
+def test_judges_are_pinned_and_installed_at_their_pins(judge: str) -> None:
+    """A fresh install next month runs the same ruff, mypy and Sphinx as today."""
+    from importlib.metadata import version
+
+    test, docs = _extra("test"), _extra("docs")
+    spec = test.get(judge, "")
+    assert spec.startswith("==") and "," not in spec, f"{judge}: {spec!r} is not an exact pin"
+    if judge in ("sphinx", "myst-parser", "docutils"):
+        assert docs.get(judge) == spec, f"the docs extra builds the manual with another {judge}"
+    assert version(judge) == spec[2:], f"{judge} {version(judge)} is installed, {spec} pinned"
+
+
+def test_every_dependency_is_bounded_above() -> None:
+    """A new major release of a dependency cannot break a fresh install unnoticed."""
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
+    requirements = [*pyproject["project"]["dependencies"], *pyproject["build-system"]["requires"]]
+    for extra in pyproject["project"]["optional-dependencies"].values():
+        requirements += extra
+    calendar = ("dask",)  # calendar versions: no major release to bound
+    loose = [r for r in requirements
+             if not any(op in r.split(";")[0] for op in ("<", "==", "~="))
+             and not r.startswith(calendar)]
+    assert loose == [], f"requirements without an upper bound: {loose}"

@@ -41,11 +41,16 @@ class Check:
     for each captured number."""
 
     pattern: str
-    bounds: tuple[tuple[float, float], ...]
+    bounds: tuple[tuple[float, float] | tuple[float, float, float], ...]
 
 
 def near(value: float, tol: float) -> tuple[float, float]:
     return (value - tol, value + tol)
+
+
+def near_angle(value: float, tol: float) -> tuple[float, float, float]:
+    """An angle [deg] within ``tol`` of ``value`` modulo 360 (-180 and 180 are one angle)."""
+    return (value - tol, value + tol, 360.0)
 
 
 def below(value: float) -> tuple[float, float]:
@@ -78,7 +83,7 @@ EXPECTED: dict[str, Expect] = {
             Check(rf"tool approach axis a:\s*\[{N}{N}{N}\s*\]",
                   (near(1.0, 1e-6), near(0.0, 1e-6), near(0.0, 1e-6))),
             Check(rf"ZYZ angles \[deg\]:\s*\[{N}{N}{N}\s*\]",
-                  (near(0.0, 1e-6), near(90.0, 1e-6), near(180.0, 1e-6))),
+                  (near_angle(0.0, 1e-6), near_angle(90.0, 1e-6), near_angle(180.0, 1e-6))),
             Check(rf"difference of the routes:{N} m", (below(1e-12),)),
             Check(rf"largest FK difference over 300 random poses:{N} m", (below(1e-12),)),
             # §10.2 check 3: singular values of J(q0)
@@ -127,7 +132,7 @@ EXPECTED: dict[str, Expect] = {
     "04_operational_space_and_wrist_singularity": Expect(
         checks=(
             Check(rf"ZYZ \(phi, theta, psi\) \[deg\]:\s*\[{N}{N}{N}\s*\]",
-                  (near(0.0, 1e-6), near(90.0, 1e-6), near(180.0, 1e-6))),
+                  (near_angle(0.0, 1e-6), near_angle(90.0, 1e-6), near_angle(180.0, 1e-6))),
             Check(rf"ZYX \(yaw, pitch, roll\) \[deg\]:\s*\[{N}{N}{N}\s*\]",
                   ((-INF, INF), near(-90.0, 1e-6), (-INF, INF))),
             # max errors: x below the thesis' 25/12 um, z far below its 3.5/1.6 mm (spec §7.4)
@@ -311,7 +316,9 @@ def test_notebook_runs_and_shows_its_numbers(name: str, tmp_path: Path,
         assert m is not None, f"no output line matches {check.pattern!r}"
         values = [float(g) for g in m.groups()]
         assert len(values) == len(check.bounds)
-        for v, (lo, hi) in zip(values, check.bounds, strict=True):
+        for v, (lo, hi, *period) in zip(values, check.bounds, strict=True):
+            if period:  # an angle: compared modulo its period
+                v = lo + (v - lo) % period[0]
             assert lo <= v <= hi, f"{check.pattern!r}: {v} not in [{lo}, {hi}]"
     for label, (start, stop, table) in expect.tables.items():
         block = text[text.index(start) + len(start):text.index(stop)]

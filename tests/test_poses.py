@@ -8,6 +8,7 @@ import pytest
 from pa10ctl import poses
 from pa10ctl.errors import InputError
 from pa10ctl.spatial import (
+    canonical_angle,
     rot_x,
     rot_y,
     rot_z,
@@ -138,3 +139,42 @@ def test_zyz_rate_matrix_dot_is_the_time_derivative_of_t(rng: np.random.Generato
         h = 1e-6
         fd = (zyz_rate_matrix(phi + h * rates) - zyz_rate_matrix(phi - h * rates)) / (2 * h)
         np.testing.assert_allclose(zyz_rate_matrix_dot(phi, rates), fd, atol=1e-8)
+
+
+def _half_turn(eps: float) -> np.ndarray:
+    """``Rz(pi)`` about the tool axis after a pitch of 90 deg, with a round-off ``eps`` in the
+    entry that decides the sign of the last angle (as FK of the PA10's start pose gives)."""
+    R = np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
+    R[2, 1] = eps
+    R[1, 2] = eps
+    return R
+
+
+@pytest.mark.parametrize("eps", [-3.4e-16, -0.0, 0.0, 3.4e-16])
+def test_half_turn_is_plus_pi_whatever_the_round_off(eps: float) -> None:
+    """psi = +-180 deg is one angle: the sign of a round-off zero never decides it."""
+    R = _half_turn(eps)
+    assert zyz_from_matrix(R)[2] == pytest.approx(np.pi, abs=1e-15)
+    assert poses.matrix_to_angles(R, "oat")[2] == pytest.approx(np.pi, abs=1e-15)
+    yaw_pitch_roll = poses.matrix_to_angles(rot_z(np.pi) @ rot_x(eps), "zyx")
+    assert yaw_pitch_roll[0] == pytest.approx(np.pi, abs=1e-15)
+
+
+@pytest.mark.parametrize("convention", CONVENTIONS)
+def test_angles_are_canonical(convention: str, rng: np.random.Generator) -> None:
+    """Every angle lies in (-pi, pi], and equals the raw one modulo 2 pi."""
+    R = _random_rotations(rng, 200)
+    R[:20] = [_half_turn(e) for e in np.linspace(-1e-15, 1e-15, 20)]
+    angles = poses.matrix_to_angles(R, convention)  # type: ignore[arg-type]
+    assert np.all(angles > -np.pi) and np.all(angles <= np.pi)
+    back = poses.angles_to_matrix(angles, convention)  # type: ignore[arg-type]
+    np.testing.assert_allclose(back, R, atol=1e-12)
+
+
+def test_canonical_angle_keeps_angles_modulo_two_pi(rng: np.random.Generator) -> None:
+    a = rng.uniform(-20.0, 20.0, 1000)
+    c = canonical_angle(a)
+    assert np.all(c > -np.pi) and np.all(c <= np.pi)
+    np.testing.assert_allclose(np.exp(1j * c), np.exp(1j * a), atol=1e-13)
+    assert canonical_angle(-np.pi + 1e-13) == np.pi
+    assert canonical_angle(-np.pi + 1e-9) == -np.pi + 1e-9

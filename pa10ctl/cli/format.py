@@ -40,6 +40,15 @@ def _num(x: float, digits: int = 6) -> str:
     return f"{x:.{digits}f}"
 
 
+def _angle(x: float, half_turn: float, digits: int = 6) -> str:
+    """An angle as fixed-point text in (-half_turn, half_turn] as printed: a value that rounds
+    to -half_turn prints as +half_turn (-180 and 180 deg are one angle), and no "-0"."""
+    x = float(x)
+    if round(x, digits) <= -half_turn:
+        x += 2.0 * half_turn
+    return _num(x, digits)
+
+
 def _sci(x: float) -> str:
     return f"{float(x):.3g}"
 

@@ -9,6 +9,7 @@ JSON.
 from __future__ import annotations
 
 import argparse
+import math
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -18,6 +19,7 @@ import numpy as np
 
 from pa10ctl.cli.arguments import _Usage
 from pa10ctl.cli.format import (
+    _angle,
     _joint_units,
     _labelled,
     _num,
@@ -100,6 +102,7 @@ _THESIS_JOINTS = [f"theta{i}" for i in range(1, 7)]
 
 def _pose_text(robot: Any, pose: Any, thesis: bool, deg: bool) -> str:
     k, unit = (1.0 / DEG, "deg") if deg else (1.0, "rad")
+    half = 180.0 if deg else math.pi
     if thesis:
         frames = ("thesis frame {6}", "thesis frame {0}")
     else:
@@ -112,8 +115,8 @@ def _pose_text(robot: Any, pose: Any, thesis: bool, deg: bool) -> str:
         f"robot {terminal_text(robot.name)}: pose of {frames[0]} in {frames[1]}",
         f"  position [m]: x {_num(pose.position[0])}, y {_num(pose.position[1])}, "
         f"z {_num(pose.position[2])}",
-        f"  ZYZ Euler angles [{unit}]: phi {_num(pose.zyz[0] * k)}, theta {_num(pose.zyz[1] * k)},"
-        f" psi {_num(pose.zyz[2] * k)}",
+        f"  ZYZ Euler angles [{unit}]: phi {_angle(pose.zyz[0] * k, half)}, "
+        f"theta {_angle(pose.zyz[1] * k, half)}, psi {_angle(pose.zyz[2] * k, half)}",
         f"  rotation matrix (columns: the {short[0]} frame's axes in the {short[1]} frame):",
         _table(["", "x", "y", "z"], rows, indent="    ")])
 

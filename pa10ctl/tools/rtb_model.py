@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
 
 from pa10ctl.description import RobotDescription
@@ -36,6 +37,9 @@ __all__ = [
     "rtb_robot",
     "rtb_state",
 ]
+
+Index = npt.NDArray[np.intp]
+"""An integer index array (positions of joints in another model's joint list)."""
 
 PinocchioCall = tuple[str, Callable[..., Any], tuple[Any, ...], dict[str, Any]]
 """One recorded Pinocchio call: ``(name, function, args, kwargs)``."""
@@ -129,7 +133,7 @@ def rtb_robot(desc: RobotDescription) -> Any:
     return robot
 
 
-def rtb_index(robot: Robot) -> tuple[Array, Array]:
+def rtb_index(robot: Robot) -> tuple[Index, Array]:
     """Map pa10ctl's joints onto the RTB model's (all description rows move there).
 
     Returns:
@@ -139,14 +143,14 @@ def rtb_index(robot: Robot) -> tuple[Array, Array]:
     if robot.description is None:
         raise InputError("robot", "a robot built from a description", robot.name)
     names = [row.name for row in robot.description.moving_joints]
-    idx = np.array([names.index(n) for n in robot.joint_names], dtype=int)
+    idx = np.array([names.index(n) for n in robot.joint_names], dtype=np.intp)
     q_full = np.zeros(len(names))
     for lk in robot.locked:
         q_full[names.index(lk.name)] = lk.at
     return idx, q_full
 
 
-def rtb_state(robot: Robot, q: Array, v: Array) -> tuple[Array, Array, Array]:
+def rtb_state(robot: Robot, q: Array, v: Array) -> tuple[Index, Array, Array]:
     """Our state ``q, v`` [rad, rad/s] in the RTB model's joints.
 
     Returns:
