@@ -80,3 +80,11 @@ def test_every_dependency_is_bounded_above() -> None:
              if not any(op in r.split(";")[0] for op in ("<", "==", "~="))
              and not r.startswith(calendar)]
     assert loose == [], f"requirements without an upper bound: {loose}"
+
+
+def test_the_build_group_is_the_build_system() -> None:
+    """``pip install --group build`` brings what an isolated build would (plus CMake, Ninja)."""
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
+    group = set(pyproject["dependency-groups"]["build"])
+    tools = {r for r in group if r.startswith(("cmake", "ninja"))}
+    assert group - tools == set(pyproject["build-system"]["requires"])

@@ -181,7 +181,7 @@ def test_the_readme_robot_of_your_own_loads_and_its_commands_run(workdir: Path) 
 
 
 def test_the_readme_is_a_quickstart() -> None:
-    # issue 16: at most 350 lines; the reference chapters live in docs/
+    # at most 350 lines; the reference chapters live in docs/
     assert len(README.splitlines()) <= 350
 
 
@@ -189,4 +189,12 @@ def test_ci_runs_the_readme_test_command() -> None:
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
     assert "<!-- test-command -->" in ci and "README.md" in ci
     block = README.split("<!-- test-command -->")[1].split("<!-- /test-command -->")[0]
-    assert "pip install -e '.[test" in block and "python -m pytest" in block
+    assert "pip install --no-build-isolation -e '.[test" in block and "python -m pytest" in block
+
+
+@pytest.mark.parametrize("marker", ["demo-command", "test-command"])
+def test_the_readme_commands_build_the_core_once(marker: str) -> None:
+    """Both commands build in the project's environment, so build/ is reused (Build once)."""
+    block = README.split(f"<!-- {marker} -->")[1].split(f"<!-- /{marker} -->")[0]
+    assert "pip install --group build" in block and "--no-build-isolation -e " in block
+    assert block.index("--group build") < block.index("--no-build-isolation")

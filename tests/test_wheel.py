@@ -1,9 +1,11 @@
 """A built wheel works on its own: every command that needs package data finds it in the package.
 
-The wheel is built from this checkout and installed (without dependencies) into a fresh virtual
-environment that borrows the test environment's dependencies (its site-packages as a plain path,
-so the editable install of this checkout is not active there). The commands run in a temporary
-folder, away from the checkout.
+The wheel is built from this checkout in the test environment (``--no-build-isolation``: the
+README's install put the build requirements there, and scikit-build-core reuses the compiled core
+in ``build/``, so the test does not compile it again) and installed (without dependencies) into
+a fresh virtual environment that borrows the test environment's dependencies (its site-packages
+as a plain path, so the editable install of this checkout is not active there). The commands run
+in a temporary folder, away from the checkout.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ def wheel_env(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     base = tmp_path_factory.mktemp("wheel")
     dist = base / "dist"
     build = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-w",
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-w",
          str(dist), str(ROOT)], capture_output=True, text=True, timeout=1200)
     assert build.returncode == 0, build.stdout[-3000:] + build.stderr[-3000:]
     wheels = sorted(dist.glob("pa10ctl-*.whl"))
