@@ -71,7 +71,9 @@ target_link_libraries(pa10ctl_pinocchio INTERFACE Eigen3::Eigen "${PINOCCHIO_DEF
 
 nanobind_add_module(_core NB_STATIC NOMINSIZE pa10ctl/native/core.cpp)
 target_link_libraries(_core PRIVATE pa10ctl_pinocchio)
-target_compile_options(_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# -ffp-contract=off: no fused multiply-add unless written, so the compiled laws round the same way
+# on every processor (GCC fuses a * b + c by default where the processor has FMA, e.g. arm64)
+target_compile_options(_core PRIVATE -Wall -Wextra -Wno-unused-parameter -ffp-contract=off)
 # Installed next to pa10ctl in site-packages: libpinocchio and Boost live in cmeel.prefix/lib
 # there (the same copy the `pinocchio` module loads, which pa10ctl.native imports first).
 set_target_properties(_core PROPERTIES
