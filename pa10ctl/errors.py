@@ -109,6 +109,24 @@ class InputFileError(InputError):
         self.received = reason
 
 
+class OutputIsInput(InputError):
+    """An output path names a file that the same run reads (the input would be destroyed).
+
+    A usage error: the command line exits with status 2.
+
+    Attributes:
+        argument: the output's argument (``"-o"``, ``"--report"``).
+        input_argument: the argument or role of the input it names (``"program"``).
+        path: the output path as given.
+    """
+
+    def __init__(self, argument: str, path: str, input_argument: str, input_path: str) -> None:
+        super().__init__(argument, "an output that is not an input of the same run",
+                         f"{path}, which is the {input_argument} {input_path}")
+        self.input_argument = input_argument
+        self.path = path
+
+
 class JointLimitError(Pa10ctlError, ValueError):
     """A joint value is outside its limits."""
 

@@ -141,7 +141,8 @@ def test_an_output_folder_appears_complete(tmp_path: Path) -> None:
         (scratch / "log.npz").write_bytes(b"1")
         assert not out.exists()  # nothing visible while writing
         (scratch / "summary.json").write_text("{}")
-    assert sorted(p.name for p in out.iterdir()) == ["log.npz", "summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == [".pa10ctl-outputs.json", "log.npz",
+                                                     "summary.json"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
 
 
@@ -155,12 +156,92 @@ def test_an_error_leaves_no_folder(tmp_path: Path) -> None:
 
 def test_an_existing_folder_keeps_its_other_files(tmp_path: Path) -> None:
     out = tmp_path / "run"
+    with output_folder(out) as scratch:
+        (scratch / "log.npz").write_bytes(b"old")
+    (out / "notes.txt").write_text("mine")
+    for run in (b"new", b"newer"):  # a run into the folder of earlier runs replaces their files
+        with output_folder(out) as scratch:
+            (scratch / "log.npz").write_bytes(run)
+            (scratch / "summary.json").write_text("{}")
+        assert (out / "notes.txt").read_text() == "mine" and (out / "log.npz").read_bytes() == run
+    assert sorted(p.name for p in out.iterdir()) == [".pa10ctl-outputs.json", "log.npz",
+                                                     "notes.txt", "summary.json"]
+
+
+def test_an_existing_folder_keeps_its_inode_and_mode(tmp_path: Path) -> None:
+    out = tmp_path / "private"
+    out.mkdir(mode=0o700)
+    os.chmod(out, 0o700)
+    before = os.stat(out)
+    for _ in range(2):
+        with output_folder(out) as scratch:
+            (scratch / "log.npz").write_bytes(b"1")
+        after = os.stat(out)
+        assert (after.st_ino, after.st_mode) == (before.st_ino, before.st_mode)
+    assert (out / "log.npz").read_bytes() == b"1"
+
+
+def _plant(entry: Path, case: str) -> None:
+    if case == "a folder of the user":
+        entry.mkdir()
+        (entry / "data.bin").write_bytes(b"precious")
+    elif case == "a file of the user":
+        entry.write_bytes(b"precious")
+    elif case == "a link":
+        (entry.parent / "elsewhere.bin").write_bytes(b"precious")
+        entry.symlink_to(entry.parent / "elsewhere.bin")
+    elif case == "a changed output":
+        with output_folder(entry.parent) as scratch:
+            (scratch / entry.name).write_bytes(b"pa10ctl")
+        with entry.open("ab") as f:
+            f.write(b" and precious")
+    elif case == "a replaced output":
+        with output_folder(entry.parent) as scratch:
+            (scratch / entry.name).write_bytes(b"pa10ctl")
+        entry.unlink()
+        entry.write_bytes(b"precious")
+
+
+_PLANTED = ["a folder of the user", "a file of the user", "a link", "a changed output",
+            "a replaced output"]
+
+
+@pytest.mark.parametrize("case", _PLANTED)
+def test_a_folder_output_never_replaces_what_pa10ctl_did_not_write(tmp_path: Path,
+                                                                   case: str) -> None:
+    out = tmp_path / "run"
     out.mkdir()
     (out / "notes.txt").write_text("mine")
-    (out / "log.npz").write_bytes(b"old")
+    _plant(out / "log.npz", case)
+    before = sorted((p.name, p.is_dir()) for p in out.iterdir())
+    with pytest.raises(InputError, match=r"log\.npz is a (folder|symbolic link|file pa10ctl "
+                                         r"did not write|file changed since pa10ctl wrote it)"):
+        with output_folder(out) as scratch:
+            (scratch / "a_summary.json").write_text("{}")  # moved first, were it allowed
+            (scratch / "log.npz").write_bytes(b"new")
+    assert sorted((p.name, p.is_dir()) for p in out.iterdir()) == before  # nothing moved
+    assert not any(p.name.endswith(".partial") for p in tmp_path.iterdir())
+    entry = out / "log.npz"
+    data = (entry / "data.bin").read_bytes() if entry.is_dir() else entry.read_bytes()
+    assert b"precious" in data
+
+
+def test_a_bad_record_is_refused_before_the_work(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / ".pa10ctl-outputs.json").mkdir()
+    with pytest.raises(InputError, match="is not a regular file"), output_folder(out):
+        raise AssertionError("the block must not run")
+
+
+def test_an_unreadable_record_counts_nothing_as_written(tmp_path: Path) -> None:
+    out = tmp_path / "run"
     with output_folder(out) as scratch:
-        (scratch / "log.npz").write_bytes(b"new")
-    assert (out / "notes.txt").read_text() == "mine" and (out / "log.npz").read_bytes() == b"new"
+        (scratch / "log.npz").write_bytes(b"1")
+    (out / ".pa10ctl-outputs.json").write_text("{not json")
+    with pytest.raises(InputError, match="did not write"), output_folder(out) as scratch:
+        (scratch / "log.npz").write_bytes(b"2")
+    assert (out / "log.npz").read_bytes() == b"1"
 
 
 _WRITER = textwrap.dedent("""

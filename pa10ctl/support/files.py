@@ -8,27 +8,43 @@ refused at once (a FIFO is opened non-blocking, so it cannot hang the reader).
 Outputs go through :func:`write_output` (one file), :func:`write_outputs` and
 :func:`staged_outputs` (several files at their own paths, all or none; the latter written piece
 by piece, for outputs too long to hold in memory) or :func:`output_folder` (several files that
-belong together in one folder):
+belong together in one folder). A command checks all of its output paths with
+:func:`check_outputs` before its work; every writer checks them again:
 
+* an empty path, a folder, a path in a missing folder, or two outputs naming one file, is
+  refused;
+* an output that names an input of the same run is refused (:class:`~pa10ctl.errors.OutputIsInput`,
+  a usage error): the inputs given as ``inputs={argument: path}`` and, inside
+  :func:`inputs_of_run` (the command line runs every command in one), every file read through
+  :func:`read_input` or :func:`open_input`; the same file is the same device and inode, so
+  links and hard links are seen through;
 * a regular file is written atomically: the bytes go to a temporary file created exclusively,
   under an unpredictable name, in the target folder, and are renamed over the target, so a
   reader sees the old file or the new one, never a part;
 * a symbolic link is written through (its target is replaced), never replaced by a file;
 * a target that exists but is not a regular file (a character device such as ``/dev/null``, a
-  FIFO) is written directly, without the rename; a folder is refused;
-* an empty path is refused.
+  FIFO) is written directly, without the rename.
 
 :func:`output_folder` writes into a hidden scratch folder beside the target and moves the
 finished files in only when every file has been written. A new output folder appears in one
-rename, complete; into an existing folder the files are moved one by one. SIGTERM during the
-write phase becomes an exception, so the scratch folder is removed; after a SIGKILL the scratch
-folder of the dead process is removed by the next run that writes beside it.
+rename, complete, with a record of the files pa10ctl wrote (``.pa10ctl-outputs.json``). An
+existing folder is never removed or replaced (its inode, mode and other entries stay): its
+files are moved in one by one, and only after every entry they would replace is checked to be
+a regular file that the record says an earlier run wrote, unchanged since; a folder, a link or
+a file pa10ctl did not write under an output's name is refused before anything is moved.
+
+SIGTERM or SIGINT during a write raises in the main thread (:class:`Terminated`,
+:class:`KeyboardInterrupt`), so the temporary files and the scratch folder are removed; a
+second signal during that cleanup (a process-group kill sends two) is held until the cleanup is
+done. After a SIGKILL the temporaries of the dead process are removed by the next run that
+writes beside them.
 """
 
 from __future__ import annotations
 
 import contextlib
 import errno
+import json
 import os
 import re
 import secrets
@@ -37,16 +53,20 @@ import signal
 import stat
 import tempfile
 import threading
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextvars import ContextVar
 from pathlib import Path
 from types import FrameType
-from typing import BinaryIO
+from typing import Any, BinaryIO
 
-from pa10ctl.errors import InputError, InputFileError
+from pa10ctl.errors import InputError, InputFileError, OutputIsInput
 
 __all__ = [
     "DEFAULT_MAX_INPUT_BYTES",
+    "Inputs",
     "Terminated",
+    "check_outputs",
+    "inputs_of_run",
     "open_input",
     "output_folder",
     "read_input",
@@ -77,6 +97,22 @@ def _check_path(path: str | os.PathLike[str], argument: str) -> Path:
 
 
 # -- inputs -------------------------------------------------------------------------------------
+_READ: ContextVar[list[tuple[int, int, str, str]] | None] = ContextVar("pa10ctl_inputs",
+                                                                       default=None)
+"""``(device, inode, argument, path)`` of each file read inside :func:`inputs_of_run`."""
+
+
+@contextlib.contextmanager
+def inputs_of_run() -> Iterator[None]:
+    """Within the block, every file read through :func:`read_input` or :func:`open_input` is an
+    input of the run, which no writer of the block overwrites (:class:`OutputIsInput`)."""
+    token = _READ.set([])
+    try:
+        yield
+    finally:
+        _READ.reset(token)
+
+
 def open_input(path: str | os.PathLike[str], argument: str = "input", *,
                max_bytes: int = DEFAULT_MAX_INPUT_BYTES) -> BinaryIO:
     """A regular file opened for reading in binary mode, for a caller that reads it in pieces.
@@ -109,6 +145,9 @@ def open_input(path: str | os.PathLike[str], argument: str = "input", *,
         if info.st_size > max_bytes:
             raise InputFileError(argument, name, f"{info.st_size} bytes",
                                  f"a regular file of at most {max_bytes} bytes")
+        read = _READ.get()
+        if read is not None:
+            read.append((info.st_dev, info.st_ino, argument, name))
         return os.fdopen(os.dup(fd), "rb")
     except OSError as exc:
         raise InputFileError(argument, name, f"cannot be read ({exc.strerror})",
@@ -159,6 +198,93 @@ def read_text_input(path: str | os.PathLike[str], argument: str = "input", *,
 
 
 # -- outputs ------------------------------------------------------------------------------------
+Inputs = Mapping[str, "str | os.PathLike[str]"]
+"""The inputs of a run that its outputs must not overwrite: ``{argument: path}``."""
+
+
+def _stat(path: Path) -> os.stat_result | None:
+    try:
+        return os.stat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        return None
+
+
+def _same_input(target: Path, info: os.stat_result | None,
+                inputs: Inputs | None) -> tuple[str, str] | None:
+    """The ``(argument, path)`` of the input that ``target`` names (links resolved, hard links
+    included: the same device and inode), or None."""
+    if info is None:
+        return None
+    key = (info.st_dev, info.st_ino)
+    for argument, path in (inputs or {}).items():
+        if path is None or (isinstance(path, str) and not path.strip()):
+            continue
+        other = _stat(Path(path))
+        if other is not None and (other.st_dev, other.st_ino) == key:
+            return argument, str(path)
+    for dev, ino, argument, name in _READ.get() or ():
+        if (dev, ino) == key:
+            return argument, name
+    return None
+
+
+def _arguments(argument: str | Sequence[str], n: int) -> list[str]:
+    if isinstance(argument, str):
+        return [argument] * n
+    names = list(argument)
+    if len(names) != n:
+        raise ValueError(f"{len(names)} argument names for {n} outputs")
+    return names
+
+
+def check_outputs(paths: Sequence[str | os.PathLike[str]],
+                  argument: str | Sequence[str] = "output", *,
+                  inputs: Inputs | None = None) -> list[tuple[Path, int | None]]:
+    """Check output paths before any work or any byte is written; nothing is created.
+
+    Every writer makes these checks again; a command calls this first so that a bad output
+    argument is refused before the work that would fill it.
+
+    Args:
+        paths: the output files.
+        argument: the argument's name, or one name per path, for the error messages.
+        inputs: ``{argument: path}`` of the files the run reads; every file read through
+            :func:`read_input` inside :func:`inputs_of_run` counts as well.
+
+    Returns:
+        ``(target, mode)`` per path: the file written (links followed) and its current mode
+        (``None``: it does not exist yet).
+
+    Raises:
+        InputError: a path is empty, is a folder, or its folder does not exist, or two outputs
+            are the same file.
+        OutputIsInput: a path names one of the inputs.
+    """
+    names = _arguments(argument, len(paths))
+    checked: list[tuple[Path, int | None]] = []
+    seen: dict[tuple[int, int] | Path, str] = {}
+    for path, name in zip(paths, names, strict=True):
+        out = _check_path(path, name)
+        target = _resolve_target(out, name)
+        info = _stat(target)
+        mode = None if info is None else info.st_mode
+        if mode is not None and stat.S_ISDIR(mode):
+            raise InputError(name, "a file path", f"{out} is a folder")
+        if (mode is None or stat.S_ISREG(mode)) and not target.parent.is_dir():
+            raise InputError(name, "a path in an existing folder", str(out))
+        same = _same_input(target, info, inputs)
+        if same is not None:
+            raise OutputIsInput(name, str(out), *same)
+        key: tuple[int, int] | Path = (info.st_dev, info.st_ino) if info is not None else \
+            Path(os.path.abspath(target))
+        if key in seen and (mode is None or stat.S_ISREG(mode)):
+            raise InputError(name, "a file that no other output of the run names",
+                             f"{out}, also the {seen[key]}")
+        seen[key] = name
+        checked.append((target, mode))
+    return checked
+
+
 def _resolve_target(path: Path, argument: str) -> Path:
     """Follow a symbolic link to the file it names (the link itself is never replaced)."""
     if path.is_symlink():
@@ -170,68 +296,42 @@ def _resolve_target(path: Path, argument: str) -> Path:
 
 
 def write_output(path: str | os.PathLike[str], payload: bytes | str,
-                 argument: str = "output") -> Path:
-    """Write ``payload`` (text is written as UTF-8) to ``path``; see the module docstring.
+                 argument: str = "output", *, inputs: Inputs | None = None) -> Path:
+    """Write ``payload`` (text is written as UTF-8) to ``path``; see the module docstring and
+    :func:`staged_outputs`.
 
     Returns:
         The path as given.
 
     Raises:
         InputError: the path is empty, is a folder, or its folder does not exist.
+        OutputIsInput: the path names an input (see :func:`check_outputs`).
         OSError: the disk refused the write (the target is left as it was).
     """
     out = _check_path(path, argument)
-    data = payload.encode("utf-8") if isinstance(payload, str) else bytes(payload)
-    target = _resolve_target(out, argument)
-    try:
-        mode = os.stat(target).st_mode
-    except FileNotFoundError:
-        mode = None
-    if mode is not None and stat.S_ISDIR(mode):
-        raise InputError(argument, "a file path", f"{out} is a folder")
-    if mode is not None and not stat.S_ISREG(mode):  # /dev/null, a FIFO: write, never rename
-        with open(target, "wb", buffering=0) as f:
-            f.write(data)
-        return out
-    folder = target.parent
-    if not folder.is_dir():
-        raise InputError(argument, "a path in an existing folder", str(out))
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        if mode is not None:
-            os.chmod(tmp, stat.S_IMODE(mode))
-        else:
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+    write_outputs({out: payload}, argument, inputs=inputs)
     return out
 
 
-def write_outputs(files: dict[Path, bytes | str], argument: str = "output") -> list[Path]:
+def write_outputs(files: Mapping[Path, bytes | str],
+                  argument: str | Sequence[str] = "output", *,
+                  inputs: Inputs | None = None) -> list[Path]:
     """Write several files at their own paths, all or none (as far as a file system allows);
     see :func:`staged_outputs`.
 
     Returns:
         The paths, in the order given.
     """
-    with staged_outputs(list(files), argument) as streams:
+    with staged_outputs(list(files), argument, inputs=inputs) as streams:
         for stream, payload in zip(streams, files.values(), strict=True):
             stream.write(payload.encode("utf-8") if isinstance(payload, str) else bytes(payload))
     return [Path(p) for p in files]
 
 
 @contextlib.contextmanager
-def staged_outputs(paths: Sequence[str | os.PathLike[str]], argument: str = "output"
-                   ) -> Iterator[list[BinaryIO]]:
+def staged_outputs(paths: Sequence[str | os.PathLike[str]],
+                   argument: str | Sequence[str] = "output", *,
+                   inputs: Inputs | None = None) -> Iterator[list[BinaryIO]]:
     """Several output files written piece by piece, that appear complete or not at all.
 
     Usage::
@@ -241,13 +341,20 @@ def staged_outputs(paths: Sequence[str | os.PathLike[str]], argument: str = "out
                 csv.write(...)
         # both files are in place now
 
-    Each regular target gets a temporary file created exclusively, under an unpredictable name
-    (``.NAME.PID.XXXXXXXX.tmp``), in its own folder; only when the block ends without an
-    exception are they all flushed to disk and renamed over their targets, one after the other.
-    An exception, or SIGTERM (raised as :class:`Terminated` in the main thread), removes them and
-    leaves every target as it was; the temporary files of a process that was killed are removed
-    by the next run that writes the same target. A target that exists but is not a regular file
+    Every path is checked first (:func:`check_outputs`). Each regular target gets a temporary
+    file created exclusively, under an unpredictable name (``.NAME.PID.XXXXXXXX.tmp``), in its
+    own folder; only when the block ends without an exception are they all flushed to disk,
+    checked again against the inputs read meanwhile, and renamed over their targets, one after
+    the other. An exception, SIGTERM (raised as :class:`Terminated` in the main thread) or
+    SIGINT removes them and leaves every target as it was; a second signal during that cleanup
+    waits until it is done. The temporary files of a process that was killed are removed by
+    the next run that writes the same target. A target that exists but is not a regular file
     (a device, a FIFO) is staged in an anonymous temporary file and copied to it at the end.
+
+    Args:
+        paths: the output files.
+        argument: the argument's name, or one per path, for the error messages.
+        inputs: ``{argument: path}`` of the files the run reads (see :func:`check_outputs`).
 
     Yields:
         One binary stream per path, in order.
@@ -255,52 +362,44 @@ def staged_outputs(paths: Sequence[str | os.PathLike[str]], argument: str = "out
     Raises:
         InputError: a path is empty, is a folder, or its folder does not exist (nothing is
             created).
+        OutputIsInput: a path names an input.
     """
-    targets: list[tuple[Path, int | None]] = []
-    for path in paths:
-        out = _check_path(path, argument)
-        target = _resolve_target(out, argument)
-        try:
-            mode: int | None = os.stat(target).st_mode
-        except FileNotFoundError:
-            mode = None
-        if mode is not None and stat.S_ISDIR(mode):
-            raise InputError(argument, "a file path", f"{out} is a folder")
-        if (mode is None or stat.S_ISREG(mode)) and not target.parent.is_dir():
-            raise InputError(argument, "a path in an existing folder", str(out))
-        targets.append((target, mode))
+    names = _arguments(argument, len(paths))
+    targets = check_outputs(paths, names, inputs=inputs)
     staged: list[tuple[BinaryIO, str | None, Path, int | None]] = []
-    try:
-        with _sigterm_raises():
-            for target, mode in targets:
-                if mode is not None and not stat.S_ISREG(mode):
-                    staged.append((tempfile.TemporaryFile(), None, target, mode))
-                    continue
-                _remove_stale_temporaries(target)
-                fd, name = tempfile.mkstemp(prefix=f".{target.name}.{os.getpid()}.",
-                                            suffix=".tmp", dir=target.parent)
-                staged.append((os.fdopen(fd, "w+b"), name, target, mode))
-            yield [stream for stream, *_ in staged]
-            for stream, tmp, _target, mode in staged:
-                stream.flush()
-                if tmp is not None:
-                    os.fsync(stream.fileno())
-                    os.chmod(tmp, stat.S_IMODE(mode) if mode is not None else 0o666 & ~_umask())
-            for stream, tmp, target, _mode in staged:
-                if tmp is not None:
-                    stream.close()
-                    os.replace(tmp, target)
-            for stream, tmp, target, _mode in staged:
-                if tmp is None:  # /dev/null, a FIFO: written directly, never renamed
-                    stream.seek(0)
-                    with open(target, "wb", buffering=0) as f:
-                        shutil.copyfileobj(stream, f)
-    finally:
+
+    def cleanup() -> None:
         for stream, tmp, _target, _mode in staged:
             stream.close()
             if tmp is not None:
                 with contextlib.suppress(OSError):
                     os.unlink(tmp)
+
+    with _signals_held_for(cleanup):
+        for target, mode in targets:
+            if mode is not None and not stat.S_ISREG(mode):
+                staged.append((tempfile.TemporaryFile(), None, target, mode))
+                continue
+            _remove_stale_temporaries(target)
+            fd, name = tempfile.mkstemp(prefix=f".{target.name}.{os.getpid()}.",
+                                        suffix=".tmp", dir=target.parent)
+            staged.append((os.fdopen(fd, "w+b"), name, target, mode))
+        yield [stream for stream, *_ in staged]
+        check_outputs(paths, names, inputs=inputs)  # the inputs the block read
+        for stream, tmp, _target, mode in staged:
+            stream.flush()
+            if tmp is not None:
+                os.fsync(stream.fileno())
+                os.chmod(tmp, stat.S_IMODE(mode) if mode is not None else 0o666 & ~_umask())
+        for stream, tmp, target, _mode in staged:
+            if tmp is not None:
+                stream.close()
+                os.replace(tmp, target)
+        for stream, tmp, target, _mode in staged:
+            if tmp is None:  # /dev/null, a FIFO: written directly, never renamed
+                stream.seek(0)
+                with open(target, "wb", buffering=0) as f:
+                    shutil.copyfileobj(stream, f)
 
 
 _TEMPORARY = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.[A-Za-z0-9_]{8}\.tmp$")
@@ -335,20 +434,86 @@ def _remove_stale_scratch(folder: Path) -> None:
                 shutil.rmtree(entry, ignore_errors=True)
 
 
+_HELD = (signal.SIGTERM, signal.SIGINT)
+
+
 @contextlib.contextmanager
-def _sigterm_raises() -> Iterator[None]:
+def _signals_held_for(cleanup: Callable[[], None]) -> Iterator[None]:
+    """Run the block, then ``cleanup`` whatever happens, even under repeated signals.
+
+    In the main thread, the first SIGTERM (SIGINT) of the block raises :class:`Terminated`
+    (:class:`KeyboardInterrupt`); every later one, and any during the cleanup, is held and
+    delivered to the previous handler once the cleanup is done (a process-group kill sends
+    SIGTERM twice). A signal the process ignores stays ignored.
+    """
     if threading.current_thread() is not threading.main_thread():
-        yield
+        try:
+            yield
+        finally:
+            cleanup()
         return
+    held: list[int] = []
+    state = {"raise": True}
 
     def handler(signum: int, frame: FrameType | None) -> None:
+        if not state["raise"]:
+            held.append(signum)
+            return
+        state["raise"] = False
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
         raise Terminated(f"signal {signum}")
 
-    previous = signal.signal(signal.SIGTERM, handler)
+    previous: dict[int, Any] = {}
+    for signum in _HELD:
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            previous[signum] = signal.signal(signum, handler)
     try:
-        yield
+        try:
+            yield
+        finally:
+            state["raise"] = False  # a signal from here on waits for the cleanup
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        try:
+            cleanup()
+        finally:
+            for number, before in previous.items():
+                signal.signal(number, before if before is not None else signal.SIG_DFL)
+            for waiting in dict.fromkeys(held):
+                signal.raise_signal(waiting)
+
+
+_MANIFEST = ".pa10ctl-outputs.json"
+"""The record, in an output folder, of the files pa10ctl wrote there."""
+
+
+def _fingerprint(info: os.stat_result) -> list[int]:
+    """What identifies a file pa10ctl wrote: inode, size and modification time [ns]."""
+    return [info.st_ino, info.st_size, info.st_mtime_ns]
+
+
+def _read_manifest(out: Path, argument: str) -> dict[str, list[list[int]]]:
+    """``{name: [fingerprint, ...]}`` of the files an earlier run wrote into ``out``."""
+    path = out / _MANIFEST
+    try:
+        info = os.lstat(path)
+    except FileNotFoundError:
+        return {}
+    if not stat.S_ISREG(info.st_mode):
+        raise InputError(argument, f"a folder whose {_MANIFEST} is a regular file",
+                         f"{path} is not a regular file")
+    try:
+        data = json.loads(read_input(path, argument, max_bytes=1 << 20))
+        files = data["files"]
+        return {str(name): [[int(x) for x in fp] for fp in fps]
+                for name, fps in files.items() if "/" not in str(name)}
+    except (ValueError, KeyError, TypeError, AttributeError):
+        return {}  # unreadable: nothing in the folder counts as written by pa10ctl
+
+
+def _write_manifest(folder: Path, files: dict[str, list[list[int]]]) -> None:
+    text = json.dumps({"written_by": "pa10ctl", "files": files}, indent=1, sort_keys=True)
+    write_outputs({folder / _MANIFEST: text + "\n"}, "manifest")
 
 
 @contextlib.contextmanager
@@ -362,11 +527,20 @@ def output_folder(path: str | os.PathLike[str], argument: str = "--out") -> Iter
             (scratch / "summary.json").write_text(...)
         # now out/ holds both files
 
+    A new folder appears in one rename, with a record of its files (``.pa10ctl-outputs.json``).
+    Into an existing folder (whose inode and mode are kept) the finished files are moved one
+    by one, after every entry they would replace is checked: only a regular file that the
+    record says an earlier run wrote, unchanged since (same inode, size and modification time),
+    is replaced; any other entry of the same name (a folder, a link, a file pa10ctl did not
+    write or that was changed) is refused before anything is moved, and the folder's other
+    entries are never touched.
+
     Yields:
         The scratch folder to write into (hidden, beside ``path``).
 
     Raises:
-        InputError: the path is empty or is an existing file, or its parent folder is missing.
+        InputError: the path is empty or is an existing file, its parent folder is missing, or
+            an entry the run would write is not an earlier run's file (nothing is moved).
     """
     out = _resolve_target(_check_path(path, argument), argument)
     if out.exists() and not out.is_dir():
@@ -374,37 +548,63 @@ def output_folder(path: str | os.PathLike[str], argument: str = "--out") -> Iter
     parent = out.parent
     if not parent.is_dir():
         raise InputError(argument, "a path in an existing folder", str(out))
+    if out.is_dir():
+        _read_manifest(out, argument)  # a bad record is refused before any work
     _remove_stale_scratch(parent)
     scratch = parent / f".{out.name}.{os.getpid()}.{secrets.token_hex(8)}.partial"
     scratch.mkdir(mode=0o700)
-    try:
-        with _sigterm_raises():
-            yield scratch
+    with _signals_held_for(lambda: shutil.rmtree(scratch, ignore_errors=True)):
+        yield scratch
+        if (scratch / _MANIFEST).exists():
+            raise InputError(argument, f"outputs other than {_MANIFEST} (pa10ctl's record)",
+                             _MANIFEST)
+        if not out.exists():
             os.chmod(scratch, 0o777 & ~_umask())
-            if out.exists():
-                _merge_into(scratch, out)
-            else:
-                try:
-                    os.rename(scratch, out)  # the folder appears complete, in one step
-                except OSError as exc:  # created meanwhile by someone else
-                    if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST):
-                        raise
-                    _merge_into(scratch, out)
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+            _write_manifest(scratch, {e.name: [_fingerprint(os.lstat(e))]
+                                      for e in scratch.iterdir() if e.is_file()})
+            try:
+                os.rename(scratch, out)  # the folder appears complete, in one step
+                return
+            except OSError as exc:  # created meanwhile by someone else
+                if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST):
+                    raise
+                (scratch / _MANIFEST).unlink()
+        _merge_into(scratch, out, argument)
 
 
-def _merge_into(scratch: Path, out: Path) -> None:
-    """Move the finished files of ``scratch`` into the existing folder ``out``, one by one."""
-    if not any(out.iterdir()):
-        out.rmdir()
-        os.rename(scratch, out)
-        return
-    for entry in sorted(scratch.iterdir()):
+def _merge_into(scratch: Path, out: Path, argument: str) -> None:
+    """Move the finished files of ``scratch`` into the existing folder ``out``, one by one,
+    after checking that each replaces nothing but an earlier run's unchanged file."""
+    record = _read_manifest(out, argument)
+    entries = sorted(scratch.iterdir())
+    for entry in entries:
         target = out / entry.name
-        if target.is_dir() and not target.is_symlink():
-            shutil.rmtree(target)
-        os.replace(entry, target)
+        try:
+            info = os.lstat(target)
+        except FileNotFoundError:
+            continue
+        if stat.S_ISDIR(info.st_mode):
+            what = "a folder"
+        elif stat.S_ISLNK(info.st_mode):
+            what = "a symbolic link"
+        elif not stat.S_ISREG(info.st_mode) or entry.is_dir():
+            what = "not a regular file"
+        elif _fingerprint(info) not in record.get(entry.name, []):
+            what = ("a file pa10ctl did not write" if entry.name not in record
+                    else "a file changed since pa10ctl wrote it")
+        else:
+            continue
+        raise InputError(argument, "a folder whose entries of the output names are absent or "
+                         "an earlier run's files (remove or rename the entry, or choose another "
+                         "folder)", f"{target} is {what}")
+    new = {e.name: _fingerprint(os.lstat(e)) for e in entries if e.is_file()}
+    kept = {name: fps for name, fps in record.items() if name not in new
+            and (out / name).is_file()}
+    # while the files move, the record names both the old and the new file of each name
+    _write_manifest(out, {**kept, **{n: [*record.get(n, []), fp] for n, fp in new.items()}})
+    for entry in entries:
+        os.replace(entry, out / entry.name)
+    _write_manifest(out, {**kept, **{n: [fp] for n, fp in new.items()}})
 
 
 def _umask() -> int:
