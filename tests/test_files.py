@@ -6,6 +6,7 @@ device node is touched).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -310,3 +311,117 @@ def test_staged_outputs_remove_the_temporaries_of_killed_runs(tmp_path: Path) ->
         f.write(b"x")
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         ["out.csv", alive.name, other.name])
+
+
+# -- an output that is an input -------------------------------------------------------------------
+def _alias(tmp_path: Path, program: Path, how: str) -> Path:
+    if how == "the same path":
+        return program
+    if how == "a relative path":
+        return Path(os.path.relpath(program))
+    if how == "a symbolic link":
+        link = tmp_path / "link.csv"
+        link.symlink_to(program)
+        return link
+    if how == "a hard link":
+        hard = tmp_path / "hard.csv"
+        os.link(program, hard)
+        return hard
+    raise AssertionError(how)
+
+
+_ALIASES = ["the same path", "a relative path", "a symbolic link", "a hard link"]
+
+
+@pytest.mark.parametrize("how", _ALIASES)
+@pytest.mark.parametrize("writer", ["write_output", "write_outputs", "staged_outputs"])
+def test_an_output_that_is_a_given_input_is_refused(tmp_path: Path, how: str,
+                                                    writer: str) -> None:
+    from pa10ctl.errors import OutputIsInput
+    from pa10ctl.support.files import staged_outputs
+
+    program = tmp_path / "prog.csv"
+    program.write_text("taught\n")
+    out = _alias(tmp_path, program, how)
+    inputs = {"program": program}
+    with pytest.raises(OutputIsInput, match=r"^-o: expected an output that is not an input of "
+                                            r"the same run, received .*which is the program "):
+        if writer == "write_output":
+            write_output(out, "converted", "-o", inputs=inputs)
+        elif writer == "write_outputs":
+            write_outputs({tmp_path / "other.md": "x", out: "converted"}, ["--report", "-o"],
+                          inputs=inputs)
+        else:
+            with staged_outputs([out], "-o", inputs=inputs) as (f,):
+                f.write(b"converted")
+    assert program.read_text() == "taught\n"
+    assert not (tmp_path / "other.md").exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
+
+
+def test_a_file_read_in_the_run_is_not_overwritten(tmp_path: Path) -> None:
+    from pa10ctl.errors import OutputIsInput
+    from pa10ctl.support.files import inputs_of_run, staged_outputs
+
+    program = tmp_path / "prog.csv"
+    program.write_text("taught\n")
+    with inputs_of_run():
+        read_input(program, "program")
+        with pytest.raises(OutputIsInput, match="which is the program"):
+            write_output(tmp_path / "hard.csv" if os.link(program, tmp_path / "hard.csv")
+                         is None else program, "converted", "-o")
+        other = tmp_path / "later.csv"
+        other.write_text("read later\n")
+        with pytest.raises(OutputIsInput), staged_outputs([other], "-o") as (f,):
+            f.write(b"converted")
+            read_input(other, "program")  # read while the output was staged: refused at the end
+        assert other.read_text() == "read later\n"
+    assert program.read_text() == "taught\n"
+    write_output(program, "rewritten")  # outside a run, reading a file does not protect it
+    assert program.read_text() == "rewritten"
+
+
+def test_two_outputs_naming_one_file_are_refused(tmp_path: Path) -> None:
+    a = tmp_path / "a.md"
+    (tmp_path / "sub").mkdir()
+    with pytest.raises(InputError, match="also the --report"):
+        write_outputs({a: "report", tmp_path / "sub" / ".." / "a.md": "page"},
+                      ["--report", "--html"])
+    assert [p.name for p in tmp_path.iterdir()] == ["sub"]
+
+
+# -- a second signal during the cleanup ----------------------------------------------------------
+_STAGER = textwrap.dedent("""
+    import sys, time
+    from pathlib import Path
+    from pa10ctl.support.files import output_folder, staged_outputs
+    folder = Path(sys.argv[1])
+    if sys.argv[2] == "staged":
+        paths = [folder / f"out{i}.csv" for i in range(int(sys.argv[3]))]
+        with staged_outputs(paths) as streams:
+            for s in streams:
+                s.write(b"x" * 100)
+            print("writing", flush=True)
+            time.sleep(60)
+    else:
+        with output_folder(folder / "run") as scratch:
+            for i in range(int(sys.argv[3])):
+                (scratch / f"f{i}.bin").write_bytes(b"x" * 100)
+            print("writing", flush=True)
+            time.sleep(60)
+""")
+
+
+@pytest.mark.parametrize("writer", ["staged", "folder"])
+@pytest.mark.parametrize("delay", [0.0, 0.002, 0.02])
+def test_a_second_sigterm_during_the_cleanup_leaves_nothing(tmp_path: Path, writer: str,
+                                                             delay: float) -> None:
+    proc = subprocess.Popen([sys.executable, "-c", _STAGER, str(tmp_path), writer, "3000"],
+                            stdout=subprocess.PIPE, text=True, start_new_session=True)
+    assert proc.stdout is not None and proc.stdout.readline().strip() == "writing"
+    os.killpg(proc.pid, signal.SIGTERM)  # a process-group kill, twice
+    time.sleep(delay)
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGTERM)
+    assert proc.wait(60) != 0
+    assert list(tmp_path.iterdir()) == []  # no temporary file, no scratch folder

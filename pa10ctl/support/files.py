@@ -376,11 +376,11 @@ def staged_outputs(paths: Sequence[str | os.PathLike[str]],
                     os.unlink(tmp)
 
     with _signals_held_for(cleanup):
+        _remove_stale_temporaries([t for t, mode in targets if mode is None or stat.S_ISREG(mode)])
         for target, mode in targets:
             if mode is not None and not stat.S_ISREG(mode):
                 staged.append((tempfile.TemporaryFile(), None, target, mode))
                 continue
-            _remove_stale_temporaries(target)
             fd, name = tempfile.mkstemp(prefix=f".{target.name}.{os.getpid()}.",
                                         suffix=".tmp", dir=target.parent)
             staged.append((os.fdopen(fd, "w+b"), name, target, mode))
@@ -405,14 +405,19 @@ def staged_outputs(paths: Sequence[str | os.PathLike[str]],
 _TEMPORARY = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.[A-Za-z0-9_]{8}\.tmp$")
 
 
-def _remove_stale_temporaries(target: Path) -> None:
-    """Remove the temporary files of ``target`` left by processes that were killed."""
-    with contextlib.suppress(OSError):
-        for entry in target.parent.iterdir():
-            m = _TEMPORARY.match(entry.name)
-            if m and m["name"] == target.name and entry.is_file() and not entry.is_symlink() \
-                    and not _pid_alive(int(m["pid"])):
-                entry.unlink()
+def _remove_stale_temporaries(targets: Sequence[Path]) -> None:
+    """Remove the temporary files of ``targets`` left by processes that were killed (one pass
+    over each folder)."""
+    folders: dict[Path, set[str]] = {}
+    for target in targets:
+        folders.setdefault(target.parent, set()).add(target.name)
+    for folder, names in folders.items():
+        with contextlib.suppress(OSError):
+            for entry in folder.iterdir():
+                m = _TEMPORARY.match(entry.name)
+                if m and m["name"] in names and entry.is_file() and not entry.is_symlink() \
+                        and not _pid_alive(int(m["pid"])):
+                    entry.unlink()
 
 
 def _pid_alive(pid: int) -> bool:
