@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
+import json
 import os
 import shutil
 import subprocess
@@ -435,9 +436,17 @@ def test_simulate_writes_a_default_folder_and_says_exactly_what(
     wrote = out.splitlines()[-1]
     assert wrote.startswith("wrote ")
     listed = sorted(wrote.removeprefix("wrote ").split(", "))
-    assert listed == sorted(str(Path("pa10ctl-joint") / p.name) for p in folder.iterdir())
+    record = folder / ".pa10ctl-outputs.json"  # what pa10ctl wrote, so a re-run may replace it
+    assert listed == sorted(str(Path("pa10ctl-joint") / p.name) for p in folder.iterdir()
+                            if p != record)
+    assert sorted(json.loads(record.read_text())["files"]) == sorted(
+        Path(p).name for p in listed)
     assert {"log.npz", "summary.json", "viewer.html"} <= {p.name for p in folder.iterdir()}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["pa10ctl-joint"]
+    (folder / "notes.txt").write_text("mine")
+    status, again, err = _main(["simulate", "joint", "--duration", "0.05"], capsys)
+    assert status == 0, err
+    assert again.splitlines()[-1] == wrote and (folder / "notes.txt").read_text() == "mine"
 
 
 def test_escape_sequences_in_names_are_shown_escaped(tmp_path: Path,

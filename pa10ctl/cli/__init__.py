@@ -4,7 +4,10 @@ Each subcommand is a plain function that calls the library and prints text (ever
 its unit, every pose with its frames) or JSON. ``main(argv)`` returns the exit status: 0 on
 success, 1 on a pa10ctl error (one line naming the file or argument and what was expected, no
 traceback unless ``--debug``), 2 on bad arguments: wrong count or type of values, a value out of
-its range (a usage line and one error line), 130 on Ctrl-C.
+its range, an output path that names one of the command's inputs (a usage line and one error
+line), 130 on Ctrl-C, 143 on SIGTERM during a write (nothing is left half-written). Every
+command runs inside :func:`pa10ctl.support.files.inputs_of_run`: no file it reads can be
+overwritten by one it writes.
 
 The package, by concept: :mod:`~pa10ctl.cli.parser` (:func:`get_argument_parser`, one
 subparser per subcommand), :mod:`~pa10ctl.cli.arguments` (argument types and bounds),
@@ -25,7 +28,8 @@ from typing import Any
 
 from pa10ctl.cli.arguments import _path, _Usage
 from pa10ctl.cli.parser import get_argument_parser
-from pa10ctl.errors import InputError, InputFileError, Pa10ctlError, Pa10ctlWarning
+from pa10ctl.errors import InputError, InputFileError, OutputIsInput, Pa10ctlError, Pa10ctlWarning
+from pa10ctl.support.files import Terminated, inputs_of_run
 from pa10ctl.support.text import terminal_text
 
 __all__ = ["get_argument_parser", "main", "run"]
@@ -72,14 +76,15 @@ def main(argv: Sequence[str] | None = None) -> int:
                 warnings.simplefilter("ignore")
                 warnings.simplefilter("default", Pa10ctlWarning)
                 warnings.showwarning = _show_warning
-            return int(args.func(args))
+            with inputs_of_run():  # no output of the command overwrites a file it reads
+                return int(args.func(args))
     except _Usage as exc:
         return _usage_error(sub, str(exc))
     except InputError as exc:
         if args.debug:
             raise
-        if not isinstance(exc, InputFileError) and _normal(str(exc.argument)) in _argument_names(
-                sub):
+        if isinstance(exc, OutputIsInput) or (not isinstance(exc, InputFileError) and _normal(
+                str(exc.argument)) in _argument_names(sub)):
             return _usage_error(sub, str(exc))
         print(f"{name}: error: {terminal_text(str(exc))}", file=sys.stderr)
         return 1
@@ -91,6 +96,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{name}: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print(f"{name}: terminated (no output written)", file=sys.stderr)
+        return 143
     except OSError as exc:
         if args.debug:
             raise

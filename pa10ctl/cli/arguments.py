@@ -113,16 +113,3 @@ MAX_SKEW_SAMPLES = 100_000
 
 
 MAX_SEED = 2**64 - 1
-
-
-MAX_LOG_ROWS = 1_000_000
-"""``simulate``: at most this many logged control steps (~0.66 kB each, so ~0.66 GB)."""
-
-
-MAX_INTEGRATION_STEPS = 10_000_000
-"""``simulate``: at most this many integration steps (a few minutes of RK4)."""
-
-
-LOG_ROW_BYTES = 8 * (1 + 2 * 7 + 4 * 7 + 4 * 3 + 9 + 2 * 6 + 1 + 4) + 7
-"""Bytes of one SimLog row of a 7-joint arm: t, q, q_des, v, v_des, tau, tau_command, four
-3-vectors, the rotation, two wrenches, energy, four monitors and the saturation flags."""

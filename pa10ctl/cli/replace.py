@@ -53,32 +53,45 @@ def _torque_options(args: argparse.Namespace) -> Any:
 
 def _replace_as(args: argparse.Namespace, options: dict[str, Any]) -> int:
     """``replace PROGRAM.as``: AS save file in and out, segments checked."""
-    from pa10ctl.replacement.as_report import pick_segment, replace_as, write_segment_html
+    from pa10ctl.replacement.as_report import replace_as
 
     if args.torques:
         raise InputError("--torques", "a CSV program (not yet for AS files)", args.program)
+    if args.segment is not None and args.html is None:
+        raise _Usage("--segment: expected --html PAGE with it (the segment the page plays)")
     options["samples"] = args.samples
     options["tolerance"] = args.segment_tolerance / 1000.0
-    res = replace_as(args.program, args.output, args.source, args.target, args.mode,
-                     report_path=args.report, **options)
+    done = replace_as(args.program, args.output, args.source, args.target, args.mode,
+                      report_path=args.report, html_path=args.html, segment=args.segment,
+                      **options)
+    res = done.conversion
     pages = []
-    if args.html:
-        check = pick_segment(res, args.segment)
-        overlay = write_segment_html(res, check, args.html)
-        pages.append(f"wrote {args.html}: {check.label} with both robots (largest TCP distance "
-                     f"{overlay.max_deviation * 1000:.4g} mm)")
+    if done.segment is not None and done.overlay_max_deviation is not None:
+        pages.append(f"wrote {args.html}: {done.segment.label} with both robots (largest TCP "
+                     f"distance {done.overlay_max_deviation * 1000:.4g} mm)")
     summary = {"output": str(args.output), "report": args.report, "header": list(res.header),
                "segments_failed": [f"{c.label}: {c.reason}" for c in res.failed],
                "html": pages}
     if args.json:
         print(json.dumps(summary, indent=2))
         return 0
+    t = terminal_text
     for h in res.header:
-        print(h)
-    print(f"wrote {args.output}" + (f" and {args.report}" if args.report else ""))
+        print(t(h))
+    print(f"wrote {t(str(args.output))}" + (f" and {t(args.report)}" if args.report else ""))
     for line in pages:
-        print(line)
+        print(t(line))
     return 0
+
+
+def _check_outputs(args: argparse.Namespace, given: Sequence[tuple[str | None, str]]) -> None:
+    """The output arguments given, checked before any work (their folders exist, none is a
+    folder, none names the program or another output)."""
+    from pa10ctl.support.files import check_outputs
+
+    present = [(path, name) for path, name in given if path is not None]
+    check_outputs([p for p, _ in present], [n for _, n in present],
+                  inputs={"program": args.program})
 
 
 def cmd_replace(args: argparse.Namespace) -> int:
@@ -86,11 +99,15 @@ def cmd_replace(args: argparse.Namespace) -> int:
 
     from pa10ctl.replacement import replace_program, stream_program
 
+    _check_outputs(args, [(args.output, "-o"), (args.report, "--report"), (args.html, "--html"),
+                          (args.torques_plot, "--torques-plot")])
     options: dict[str, Any] = {
         "branch": args.branch, "base_offset": _pose_option(args.base_offset),
         "tool": _pose_option(args.tool), "check_limits": not args.no_limits}
     if Path(args.program).suffix.lower() == ".as":
         return _replace_as(args, options)
+    if args.segment is not None:
+        raise _Usage("--segment: expected an AS program (.as) with it")
     torque_options = _torque_options(args)
     cmp, overlay = None, None
     if torque_options is None and args.html is None:  # chunk by chunk, in bounded memory
@@ -140,9 +157,7 @@ def cmd_place(args: argparse.Namespace) -> int:
     yaw = np.asarray(args.yaw_range, dtype=float) * DEG
     bounds = pl.Bounds((mm[0][0], mm[0][1]), (mm[1][0], mm[1][1]), (yaw[0], yaw[1]),
                        (mm[2][0], mm[2][1]))
-    for path, what in ((args.report, "--report"), (args.plot, "--plot")):
-        if path is not None and not Path(path).parent.exists():
-            raise InputError(what, "a path in an existing folder", path)
+    _check_outputs(args, [(args.report, "--report"), (args.plot, "--plot")])
     res = pl.search_placement(args.program, args.source, args.target, bounds, args.criteria,
                               seed=args.seed, candidates=args.candidates, top=args.top)
     png = None
@@ -158,7 +173,8 @@ def cmd_place(args: argparse.Namespace) -> int:
     if files:
         from pa10ctl.support.files import write_outputs
 
-        write_outputs(files, "--report/--plot")
+        write_outputs(files, ["--report" if p == Path(args.report or "") else "--plot"
+                              for p in files], inputs={"program": args.program})
     if args.json:
         print(json.dumps([{"x_mm": p.x * 1000, "y_mm": p.y * 1000, "yaw_deg": p.yaw / DEG,
                            "z_mm": p.z * 1000, "margin": p.margin, "margins": p.margins,

@@ -7,26 +7,23 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from pa10ctl.cli.arguments import LOG_ROW_BYTES, MAX_INTEGRATION_STEPS, MAX_LOG_ROWS, _Usage
-from pa10ctl.cli.format import _bytes, _wrote
+from pa10ctl.cli.arguments import _Usage
+from pa10ctl.cli.format import _wrote
 from pa10ctl.cli.progress import _bar, _FileBar, _fraction_progress
 from pa10ctl.errors import InputError
 
 
 def _check_run_size(args: argparse.Namespace, duration: float, control_dt: float,
                     dt: float) -> None:
-    """Refuse a simulation whose log or step count is beyond the stated bounds, before any
-    memory is allocated."""
-    rows = duration / control_dt + 1.0
-    steps = duration / dt
-    if rows <= MAX_LOG_ROWS and steps <= MAX_INTEGRATION_STEPS:
-        return
-    raise _Usage(
-        f"--duration/--control-dt/--dt: expected at most {MAX_LOG_ROWS} logged control steps "
-        f"(~{MAX_LOG_ROWS * LOG_ROW_BYTES / 1e9:.2g} GB) and {MAX_INTEGRATION_STEPS} integration "
-        f"steps, received duration {duration:g} s, control_dt {control_dt:g} s, dt {dt:g} s: "
-        f"{rows:.3g} logged steps (~{_bytes(rows * LOG_ROW_BYTES)}) and {steps:.3g} integration "
-        "steps")
+    """Refuse a simulation whose log or step count is beyond the bounds of
+    :func:`pa10ctl.simulation.loop.check_run_size`, before any memory is allocated."""
+    from pa10ctl.simulation.loop import check_run_size
+
+    try:
+        check_run_size(duration, dt, control_dt)
+    except InputError as exc:
+        raise _Usage(f"--duration/--control-dt/--dt: expected {exc.expected}, received "
+                     f"{exc.received}") from None
 
 
 def cmd_demo(args: argparse.Namespace) -> int:

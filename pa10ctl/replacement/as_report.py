@@ -3,6 +3,7 @@ table, a plot of the worst segments) and the file pipeline ``AS in -> AS (+ repo
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -21,10 +22,10 @@ from pa10ctl.replacement.as_program import encode, read_as
 from pa10ctl.replacement.conversion import Mode
 from pa10ctl.replacement.report import deviation_report
 from pa10ctl.support.arrays import Array
-from pa10ctl.support.files import write_output
+from pa10ctl.support.files import check_outputs, write_output, write_outputs
 
-__all__ = ["as_report", "segments_figure", "write_as_report", "replace_as", "segment_paths",
-           "write_segment_html", "pick_segment", "WORST"]
+__all__ = ["AsReplacement", "as_report", "segments_figure", "write_as_report", "replace_as",
+           "segment_paths", "segment_page", "write_segment_html", "pick_segment", "WORST"]
 
 #: Segments shown in the plot: the worst JMOVEs (largest TCP distance) and LMOVEs (smallest
 #: sigma).
@@ -152,11 +153,12 @@ def pick_segment(result: AsConversion, line: int | None = None) -> SegmentCheck:
     return max(pool, key=dist) if any(c.joint for c in pool) else pool[0]
 
 
-def write_segment_html(result: AsConversion, check: SegmentCheck, path: str | Path,
-                       samples: int = 21, duration: float = 4.0) -> Any:
-    """A self-contained page playing one segment with both robots (the old one solid, the new
-    one translucent, their TCP distance drawn per sample), ``duration`` [s] per pass. Both robots
-    stand at their own base, as in :func:`pa10ctl.viz.write_overlay_html`."""
+def segment_page(result: AsConversion, check: SegmentCheck, samples: int = 21,
+                 duration: float = 4.0) -> tuple[str, Any]:
+    """The self-contained page playing one segment with both robots (the old one solid, the new
+    one translucent, their TCP distance drawn per sample), ``duration`` [s] per pass, and its
+    :class:`~pa10ctl.replacement.overlay.OverlayResult`. Both robots stand at their own base, as
+    in :func:`pa10ctl.viz.write_overlay_html`."""
     from pa10ctl.replacement.overlay import overlay
     from pa10ctl.viz import Viewer
 
@@ -164,8 +166,20 @@ def write_segment_html(result: AsConversion, check: SegmentCheck, path: str | Pa
     ra, rb = as_robot(result.source), as_robot(result.target)
     with Viewer(title=f"pa10ctl segment {check.label}") as viewer:
         out = overlay(viewer, ra, qa, rb, qb, step_time=duration / (samples - 1), max_labels=0)
-        viewer.save_html(path)
+        return viewer.html(), out
+
+
+def write_segment_html(result: AsConversion, check: SegmentCheck, path: str | Path,
+                       samples: int = 21, duration: float = 4.0) -> Any:
+    """Write :func:`segment_page` to ``path`` (atomically); returns its overlay result."""
+    page, out = segment_page(result, check, samples, duration)
+    write_output(path, page, "html")
     return out
+
+
+def _report_paths(report: Path, plot: bool) -> list[Path]:
+    """The report's files: with ``plot`` its ``<stem>_segments.png``, then the report."""
+    return ([report.with_name(f"{report.stem}_segments.png")] if plot else []) + [report]
 
 
 def _report_files(result: AsConversion, report: Path, plot: bool) -> list[tuple[Path, bytes]]:
@@ -174,40 +188,75 @@ def _report_files(result: AsConversion, report: Path, plot: bool) -> list[tuple[
         return [(report, as_report(result).encode("utf-8"))]
     from pa10ctl.plots import figure_png
 
-    png_path = report.with_name(f"{report.stem}_segments.png")
+    png_path = _report_paths(report, plot)[0]
     png = figure_png(segments_figure(result))
     return [(png_path, png), (report, as_report(result, png_path.name).encode("utf-8"))]
 
 
 def write_as_report(result: AsConversion, report_path: str | Path, plot: bool = True) -> Path:
-    """Write the report (and with ``plot`` its ``<stem>_segments.png``), each atomically."""
+    """Write the report (and with ``plot`` its ``<stem>_segments.png``): both or neither."""
     report = Path(report_path)
-    if not report.parent.exists():
-        raise InputError("report", "a path in an existing folder", str(report))
-    for path, payload in _report_files(result, report, plot):
-        write_output(path, payload, "report")
+    check_outputs(_report_paths(report, plot), "report")
+    write_outputs(dict(_report_files(result, report, plot)), "report")
     return report
+
+
+@dataclass(frozen=True)
+class AsReplacement:
+    """What :func:`replace_as` did.
+
+    Attributes:
+        conversion: the converted program.
+        written: every file written, in order (report plot, report, page, program).
+        segment: the segment the page plays (with ``html_path``).
+        overlay_max_deviation: the largest TCP distance drawn in the page [m] (with
+            ``html_path``).
+    """
+
+    conversion: AsConversion
+    written: tuple[Path, ...]
+    segment: SegmentCheck | None = None
+    overlay_max_deviation: float | None = None
 
 
 def replace_as(program_path: str | Path, output_path: str | Path, source: Any = "ux150",
                target: Any = "bx100l", mode: Mode = "thesis",
-               report_path: str | Path | None = None, plot: bool = True,
-               **options: Any) -> AsConversion:
-    """AS file in -> converted AS file (and optionally the Markdown report) out.
+               report_path: str | Path | None = None, plot: bool = True, *,
+               html_path: str | Path | None = None, segment: int | None = None,
+               **options: Any) -> AsReplacement:
+    """AS file in -> converted AS file (and optionally the Markdown report and the page playing
+    one segment, see :func:`pick_segment`) out: all of them or none.
 
-    Everything is computed first; then each file is written atomically (nothing is written when
-    the input is malformed).
+    Every output path is checked first (:func:`pa10ctl.support.files.check_outputs`: its folder
+    exists, it is not a folder, not the program nor another input); then everything is made in
+    memory (a bad ``segment`` is refused there); then every file is written by one
+    :func:`pa10ctl.support.files.write_outputs`, so an error at any point leaves no output file
+    changed.
+
+    Raises:
+        InputError: an output that is not an ``.as`` file, a bad output path or ``segment``.
+        OutputIsInput: an output path names the program (or another input).
+        AsProgramError: the program is malformed (nothing is written).
     """
     out = Path(output_path)
     if out.suffix.lower() != ".as":
         raise InputError("-o", "an .as output for an .as program (the format follows the "
                          "extension)", str(out))
-    for p, what in ((out, "output"), (Path(report_path) if report_path else None, "report")):
-        if p is not None and not p.parent.exists():
-            raise InputError(what, "a path in an existing folder", str(p))
+    report = None if report_path is None else Path(report_path)
+    paths = [*([] if report is None else _report_paths(report, plot)),
+             *([] if html_path is None else [Path(html_path)]), out]
+    names = [*(["report"] * (len(paths) - 1 - (html_path is not None))),
+             *(["html"] if html_path is not None else []), "output"]
+    inputs = {"program": program_path}
+    check_outputs(paths, names, inputs=inputs)
     result = convert_as(read_as(program_path), source, target, mode, **options)
-    files = [] if report_path is None else _report_files(result, Path(report_path), plot)
+    files = [] if report is None else _report_files(result, report, plot)
+    check, overlay_out = None, None
+    if html_path is not None:
+        check = pick_segment(result, segment)
+        page, overlay_out = segment_page(result, check)
+        files.append((Path(html_path), page.encode("utf-8")))
     files.append((out, encode(result.text)))
-    for path, payload in files:
-        write_output(path, payload, "output" if path == out else "report")
-    return result
+    written = write_outputs(dict(files), names, inputs=inputs)
+    return AsReplacement(result, tuple(written), check,
+                         None if overlay_out is None else overlay_out.max_deviation)

@@ -52,7 +52,7 @@ from pa10ctl.replacement.torques import (
     transform_option,
 )
 from pa10ctl.support.arrays import Array
-from pa10ctl.support.files import staged_outputs, write_outputs
+from pa10ctl.support.files import check_outputs, staged_outputs, write_outputs
 
 __all__ = ["Replacement", "StreamedReplacement", "TorqueOptions", "replace_program",
            "stream_program"]
@@ -118,10 +118,9 @@ def _deviation_figure_png(conv: Conversion) -> bytes:
     return _figure_png(deviation_figure(conv))
 
 
-def _check_folders(outputs: list[tuple[Path, str]]) -> None:
-    for path, what in outputs:
-        if not path.parent.is_dir():
-            raise InputError(what, "a path in an existing folder", str(path))
+def _torque_png(torques: TorqueOptions, report: Path) -> Path:
+    return Path(torques.plot) if torques.plot is not None else report.with_name(
+        f"{report.stem}_torques.png")
 
 
 def _relative_link(path: Path, report: Path) -> str:
@@ -163,7 +162,10 @@ def replace_program(
             ``base_offset``, ``tool``, ``check_limits``, ...).
 
     Raises:
-        InputError: a torque comparison without a report, or an output path in a missing folder.
+        InputError: a torque comparison without a report, or a bad output path (checked by
+            :func:`pa10ctl.support.files.check_outputs` before any work: in a missing folder, a
+            folder, or two outputs naming one file).
+        OutputIsInput: an output path names the program (or another input of the run).
         ProgramError: the program is malformed (nothing is written).
     """
     report = None if report_path is None else Path(report_path)
@@ -172,10 +174,15 @@ def replace_program(
                          "no report")
     outputs = [(Path(output_path), "output")]
     if report is not None:
+        if plot:
+            outputs.append((_deviation_png(report), "report"))
+        if torques is not None:
+            outputs.append((_torque_png(torques, report), "torques plot"))
         outputs.append((report, "report"))
     if html_path is not None:
         outputs.append((Path(html_path), "html"))
-    _check_folders(outputs)
+    inputs = {"program": program_path}
+    check_outputs([p for p, _ in outputs], [n for _, n in outputs], inputs=inputs)
 
     program = read_program(program_path)
     ra, rb = as_robot(source), as_robot(target)
@@ -194,10 +201,7 @@ def replace_program(
                                   torques.samples_per_step, torques.profile,
                                   transform_option(options.get("tool")),
                                   transform_option(options.get("base_offset")))
-            png = Path(torques.plot) if torques.plot is not None else report.with_name(
-                f"{report.stem}_torques.png")
-            if not png.parent.is_dir():
-                raise InputError("torques plot", "a path in an existing folder", str(png))
+            png = _torque_png(torques, report)
             files[png] = _figure_png(torque_figure(cmp))
             text += "\n" + torque_report(cmp, _relative_link(png, report))
         files[report] = text
@@ -208,7 +212,8 @@ def replace_program(
 
         page, overlay = overlay_page(conv)
         files[Path(html_path)] = page
-    written = write_outputs(files)
+    names = dict(outputs)
+    written = write_outputs(files, [names[p] for p in files], inputs=inputs)
     return Replacement(conv, summarize(conv), cmp, tuple(written),
                        None if overlay is None else overlay.max_deviation)
 
@@ -280,23 +285,24 @@ def stream_program(
         progress: called with the number of steps converted so far after each chunk.
 
     Raises:
-        InputError: an output path in a missing folder, or a bad ``chunk_rows``.
+        InputError: a bad output path (as for :func:`replace_program`), or a bad
+            ``chunk_rows``.
+        OutputIsInput: an output path names the program (or another input of the run).
         ProgramError: the program is malformed, naming its line (nothing is written).
     """
     report = None if report_path is None else Path(report_path)
-    outputs = [(Path(output_path), "output")]
-    if report is not None:
-        outputs.append((report, "report"))
-    _check_folders(outputs)
-    ra, rb = as_robot(source), as_robot(target)
     png = _deviation_png(report) if report is not None and plot else None
     paths = [Path(output_path)] + ([png] if png is not None else []) + \
         ([report] if report is not None else [])
+    names = ["output"] + ["report"] * (len(paths) - 1)
+    inputs = {"program": program_path}
+    check_outputs(paths, names, inputs=inputs)
+    ra, rb = as_robot(source), as_robot(target)
     stats = ConversionStats()
     drawn = _PlotSteps() if png is not None else None
     first: Conversion | None = None
     chunks = 0
-    with staged_outputs(paths) as streams, tempfile.TemporaryFile() as table:
+    with staged_outputs(paths, names, inputs=inputs) as streams, tempfile.TemporaryFile() as table:
         csv = streams[0]
         for chunk in iter_program(program_path, chunk_rows):
             conv = convert(chunk, ra, rb, mode, **options)

@@ -48,7 +48,8 @@ from pa10ctl.model import Robot
 from pa10ctl.simulation import compiled as native_loop
 from pa10ctl.simulation.environment import Environment, ForceSensor
 
-__all__ = ["Integrator", "SimLog", "simulate", "mechanical_energy"]
+__all__ = ["Integrator", "SimLog", "simulate", "mechanical_energy", "MAX_LOG_ROWS",
+           "MAX_INTEGRATION_STEPS", "log_row_bytes", "check_run_size"]
 
 Array = npt.NDArray[np.float64]
 Integrator = Literal["rk4", "euler"]
@@ -177,6 +178,55 @@ def _torque_limits(robot: Robot, torque_limit: object) -> Array | None:
         raise InputError("torque_limit", f"{robot.nv} positive torque limits [N m]",
                          repr(torque_limit))
     return lim
+
+
+MAX_LOG_ROWS = 1_000_000
+"""Most rows of a :class:`SimLog` (one per control step, plus the initial state) [-]: at
+:func:`log_row_bytes` = 655 bytes per row for a 7-joint arm, ~0.66 GB, well inside the memory of
+a small machine; 1000 s of simulated time at the default 1 ms control period."""
+
+MAX_INTEGRATION_STEPS = 10_000_000
+"""Most integration steps of a run [-] (a few minutes of RK4 on the PA10; 10 000 s at
+dt = 1 ms)."""
+
+
+def log_row_bytes(nq: int = 7, nv: int = 7, monitors: int = 4) -> int:
+    """Bytes of one :class:`SimLog` row [B]: t, q, q_des, v, v_des, tau, tau_command, four
+    3-vectors, the rotation, two wrenches, energy and the monitors (8 bytes each), and ``nv``
+    saturation flags."""
+    return 8 * (1 + 2 * nq + 4 * nv + 4 * 3 + 9 + 2 * 6 + 1 + monitors) + nv
+
+
+def _size(n: float) -> str:
+    k = min(int(math.log10(max(n, 1.0)) // 3), 6)
+    return f"{n / 1000.0 ** k:.3g} {('B', 'kB', 'MB', 'GB', 'TB', 'PB', 'EB')[k]}"
+
+
+def check_run_size(duration: float, dt: float, control_dt: float, nq: int = 7, nv: int = 7,
+                   monitors: int = 4) -> None:
+    """Refuse a run whose log or step count is beyond :data:`MAX_LOG_ROWS` and
+    :data:`MAX_INTEGRATION_STEPS`, before anything is allocated.
+
+    Args:
+        duration, dt, control_dt: the run [s] (finite, positive).
+        nq, nv, monitors: the log's row (see :func:`log_row_bytes`).
+
+    Raises:
+        InputError: the run is too large; the message gives the longest duration allowed at
+            these steps and the memory the log would take.
+    """
+    rows = duration / control_dt + 1.0
+    steps = duration / dt
+    if rows <= MAX_LOG_ROWS and steps <= MAX_INTEGRATION_STEPS:
+        return
+    row = log_row_bytes(nq, nv, monitors)
+    longest = min((MAX_LOG_ROWS - 1) * control_dt, MAX_INTEGRATION_STEPS * dt)
+    raise InputError(
+        "duration", f"at most {MAX_LOG_ROWS} logged control steps (~{_size(MAX_LOG_ROWS * row)} "
+        f"of log) and {MAX_INTEGRATION_STEPS} integration steps: a duration of at most "
+        f"{longest:g} s at dt {dt:g} s and control_dt {control_dt:g} s",
+        f"duration {duration:g} s: {rows:.3g} logged steps (~{_size(rows * row)}) and "
+        f"{steps:.3g} integration steps")
 
 
 def _steps(duration: float, dt: float, control_dt: float) -> tuple[int, int]:
@@ -358,6 +408,8 @@ def simulate(
     if integrator not in ("rk4", "euler"):
         raise InputError("integrator", "'rk4' or 'euler'", repr(integrator))
     n_ctrl, sub = _steps(duration, dt, control_dt)
+    check_run_size(duration, dt, control_dt, robot.nq, robot.nv,
+                   len(getattr(controller, "monitor_names", ())))
     _check_simulable(robot)
     if controller is not None and (controller.nq, controller.nv) != (robot.nq, robot.nv):
         raise InputError("controller", f"a controller for a robot with nq = {robot.nq}, "

@@ -114,11 +114,13 @@ def inputs_of_run() -> Iterator[None]:
 
 
 def open_input(path: str | os.PathLike[str], argument: str = "input", *,
-               max_bytes: int = DEFAULT_MAX_INPUT_BYTES) -> BinaryIO:
+               max_bytes: int = DEFAULT_MAX_INPUT_BYTES, record: bool = True) -> BinaryIO:
     """A regular file opened for reading in binary mode, for a caller that reads it in pieces.
 
     The checks of :func:`read_input` are made at once (a FIFO is opened non-blocking, so it
     cannot hang); the caller stops reading after ``max_bytes`` (the file may grow meanwhile).
+    Inside :func:`inputs_of_run` the file becomes an input of the run, unless ``record`` is
+    false (pa10ctl's own bookkeeping, such as an output folder's record).
 
     Raises:
         InputError: ``path`` is empty.
@@ -146,7 +148,7 @@ def open_input(path: str | os.PathLike[str], argument: str = "input", *,
             raise InputFileError(argument, name, f"{info.st_size} bytes",
                                  f"a regular file of at most {max_bytes} bytes")
         read = _READ.get()
-        if read is not None:
+        if read is not None and record:
             read.append((info.st_dev, info.st_ino, argument, name))
         return os.fdopen(os.dup(fd), "rb")
     except OSError as exc:
@@ -157,19 +159,20 @@ def open_input(path: str | os.PathLike[str], argument: str = "input", *,
 
 
 def read_input(path: str | os.PathLike[str], argument: str = "input", *,
-               max_bytes: int = DEFAULT_MAX_INPUT_BYTES) -> bytes:
+               max_bytes: int = DEFAULT_MAX_INPUT_BYTES, record: bool = True) -> bytes:
     """The bytes of a regular file, read once.
 
     Args:
         path: the file.
         argument: the argument's name, for the error message.
         max_bytes: the size cap [bytes]; a larger file is refused (the error states the cap).
+        record: see :func:`open_input`.
 
     Raises:
         InputError: ``path`` is empty.
         InputFileError: ``path`` is missing, not a regular file, unreadable or too large.
     """
-    with open_input(path, argument, max_bytes=max_bytes) as f:
+    with open_input(path, argument, max_bytes=max_bytes, record=record) as f:
         try:  # read(max_bytes + 1) would allocate max_bytes whatever the file's size
             size = os.fstat(f.fileno()).st_size
             data = f.read(size + 1)
@@ -508,7 +511,7 @@ def _read_manifest(out: Path, argument: str) -> dict[str, list[list[int]]]:
         raise InputError(argument, f"a folder whose {_MANIFEST} is a regular file",
                          f"{path} is not a regular file")
     try:
-        data = json.loads(read_input(path, argument, max_bytes=1 << 20))
+        data = json.loads(read_input(path, argument, max_bytes=1 << 20, record=False))
         files = data["files"]
         return {str(name): [[int(x) for x in fp] for fp in fps]
                 for name, fps in files.items() if "/" not in str(name)}
