@@ -296,6 +296,25 @@ def _fuzz_once(subcommand: str, tokens: list[str], folder: Path) -> None:
     ["urdf", "x.toml", "-o", ""],
     ["view", "pa10", "0", "0", "--html", "page.html"],
     ["view", "pa10", "--port", "70000", "--html", "page.html"],
+    ["replace", "program.as", "-o", "o.as", "--samples", "1000000000"],  # per segment
+    ["replace", "program.as", "-o", "o.as", "--samples", "1"],
+    ["replace", "program.as", "-o", "o.as", "--segment-tolerance", "nan"],
+    ["replace", "program.as", "-o", "o.as", "--segment-tolerance", "0"],
+    ["replace", "program.as", "-o", "o.as", "--segment-tolerance", "-1"],
+    ["replace", "program.as", "-o", "o.as", "--segment", "-4", "--html", "p.html"],
+    ["replace", "program.as", "-o", "o.as", "--segment", "17"],          # without --html
+    ["replace", "program.csv", "-o", "o.csv", "--segment", "17"],        # not an AS program
+    ["place", "program.csv", "--candidates", "1000000000"],
+    ["place", "program.csv", "--candidates", "0"],
+    ["place", "program.csv", "--top", "0"],
+    ["place", "program.csv", "--x-range", "1000", "-1000"],
+    ["place", "program.csv", "--y-range", "-1e300", "0"],
+    ["place", "program.csv", "--height", "0", "1e9"],
+    ["place", "program.csv", "--yaw-range", "10", "-10"],
+    ["fuzz", "--inputs", "-3"],
+    ["fuzz", "--inputs", "0"],
+    ["fuzz", "--minutes", "nan"],
+    ["fuzz", "--targets", "nothing"],
 ])
 def test_bad_values_exit_2_with_a_usage_line(args: list[str], tmp_path: Path,
                                              capsys: pytest.CaptureFixture[str],
@@ -307,6 +326,23 @@ def test_bad_values_exit_2_with_a_usage_line(args: list[str], tmp_path: Path,
     assert lines[0].startswith(f"usage: pa10ctl {args[0]}"), err
     assert lines[-1].startswith(f"pa10ctl {args[0]}: error: ") and "expected" in lines[-1], err
     assert "Traceback" not in err and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args, message", [
+    (["replace", "p.as", "-o", "o.as", "--segment-tolerance", "-1"],
+     "argument --segment-tolerance: expected a number in (0, 10000] mm, received '-1'"),
+    (["place", "p.csv", "--x-range", "1000", "-1000"],
+     "--x-range: expected MIN <= MAX within [-100000, 100000] mm, received 1000 -1000 mm"),
+    (["place", "p.csv", "--yaw-range", "10", "-10"],
+     "--yaw-range: expected MIN <= MAX within [-360, 360] deg, received 10 -10 deg"),
+    (["place", "p.csv", "--candidates", "1000000000"],
+     "argument --candidates: expected an integer in [1, 100000], received '1000000000'"),
+])
+def test_bad_values_are_stated_in_the_units_typed(args: list[str], message: str,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    status, _, err = _main(args, capsys)
+    assert status == 2 and err.splitlines()[-1] == f"pa10ctl {args[0]}: error: {message}"
+    assert "np.float64" not in err
 
 
 def test_arity_error_names_the_joints(capsys: pytest.CaptureFixture[str]) -> None:
@@ -587,3 +623,123 @@ def test_sweep_workers_end_when_the_sweep_is_killed(tmp_path: Path, wait_s: floa
         time.sleep(0.1)
     assert _marked(proc.pid) == set(), f"workers left: {_marked(proc.pid)} of {workers}"
     assert not (tmp_path / "o").exists()
+
+
+# -- outputs: never over an input, all or nothing, a folder's other entries kept -----------------
+DATA = Path(__file__).parent / "data"
+
+
+def _workspace(tmp_path: Path) -> dict[str, bytes]:
+    """The inputs of the output cases in ``tmp_path``; returns their bytes."""
+    for name in ("cell.as", "pg0.csv"):
+        shutil.copy(DATA / name, tmp_path / name)
+    robots = Path(pa10ctl.__file__).parent / "robots"
+    for name in ("pa10.toml", "pa10_7c.toml"):  # pa10 extends pa10_7c
+        shutil.copy(robots / name, tmp_path / name)
+    os.link(tmp_path / "pg0.csv", tmp_path / "hard.csv")
+    (tmp_path / "link.csv").symlink_to(tmp_path / "pg0.csv")
+    return {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+
+
+@pytest.mark.parametrize("args, argument, what", [
+    (["replace", "pg0.csv", "-o", "pg0.csv"], "-o", "program"),
+    (["replace", "pg0.csv", "-o", "link.csv"], "-o", "program"),
+    (["replace", "pg0.csv", "-o", "hard.csv"], "-o", "program"),
+    (["replace", "pg0.csv", "-o", "o.csv", "--report", "pg0.csv"], "--report", "program"),
+    (["replace", "pg0.csv", "-o", "o.csv", "--report", "r.md", "--html", "pg0.csv"], "--html",
+     "program"),
+    (["replace", "pg0.csv", "-o", "o.csv", "--report", "r.md", "--torques",
+      "--torques-plot", "hard.csv"], "--torques-plot", "program"),
+    (["replace", "pg0.csv", "--to", "pa10.toml", "-o", "pa10_7c.toml"], "-o", "description"),
+    (["replace", "cell.as", "-o", "cell.as"], "-o", "program"),
+    (["replace", "cell.as", "-o", "o.as", "--report", "cell.as"], "--report", "program"),
+    (["place", "pg0.csv", "--report", "pg0.csv"], "--report", "program"),
+    (["place", "cell.as", "--plot", "cell.as"], "--plot", "program"),
+    (["urdf", "pa10.toml", "-o", "pa10.toml"], "-o", "description"),
+    (["mjcf", "pa10.toml", "-o", "pa10_7c.toml"], "-o", "description"),  # the file it extends
+])
+def test_an_output_that_is_an_input_is_a_usage_error(
+        args: list[str], argument: str, what: str, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    before = _workspace(tmp_path)
+    status, out, err = _main(args, capsys)
+    assert status == 2 and out == "", err
+    assert err.splitlines()[-1].startswith(
+        f"pa10ctl {args[0]}: error: {argument}: expected an output that is not an input of the "
+        f"same run, received "), err
+    assert f", which is the {what} " in err
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+
+
+@pytest.mark.parametrize("args, message", [
+    (["replace", "cell.as", "-o", "missing/o.as", "--report", "r.md"],
+     "-o: expected a path in an existing folder, received missing/o.as"),
+    (["replace", "cell.as", "-o", "o.as", "--report", "r.md", "--html", "missing/p.html"],
+     "--html: expected a path in an existing folder, received missing/p.html"),
+    (["replace", "cell.as", "-o", "folder", "--report", "r.md"],
+     "-o: expected a file path, received folder is a folder"),
+    (["replace", "cell.as", "-o", "o.as", "--report", "r.md", "--html", "p.html",
+      "--segment", "3"], "--segment: expected the line of a checked motion: 17, 19, 22, 23, 25, "
+     "26, 28, 32, 38, received 3"),
+    (["replace", "cell.as", "-o", "o.as", "--report", "folder/../r.md", "--html", "r.md"],
+     "--html: expected a file that no other output of the run names, received r.md, also the "
+     "--report"),
+    (["replace", "pg0.csv", "-o", "o.csv", "--report", "r.md", "--html", "missing/p.html"],
+     "--html: expected a path in an existing folder, received missing/p.html"),
+    (["replace", "pg0.csv", "-o", "o.csv", "--report", "r.md", "--torques", "--torques-plot",
+      "missing/t.png"], "--torques-plot: expected a path in an existing folder, received "
+     "missing/t.png"),
+    (["place", "pg0.csv", "--report", "r.md", "--plot", "missing/p.png"],
+     "--plot: expected a path in an existing folder, received missing/p.png"),
+])
+def test_a_bad_output_writes_nothing(args: list[str], message: str, tmp_path: Path,
+                                     capsys: pytest.CaptureFixture[str],
+                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    before = _workspace(tmp_path)
+    (tmp_path / "folder").mkdir()
+    status, out, err = _main(args, capsys)
+    assert status in (1, 2) and out == "", err
+    assert err.splitlines()[-1] == f"pa10ctl {args[0]}: error: {message}"
+    assert {p.name: p.read_bytes() if p.is_file() else None for p in tmp_path.iterdir()} == {
+        **before, "folder": None}  # not the report, its plot, the page nor the program
+    assert list((tmp_path / "folder").iterdir()) == []
+
+
+def test_an_as_conversion_writes_its_whole_set(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str],
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    before = _workspace(tmp_path)
+    status, out, err = _main(["replace", "cell.as", "--mode", "exact", "-o", "o.as", "--report",
+                              "r.md", "--html", "p.html", "--segment", "19"], capsys)
+    assert status == 0, err
+    assert sorted(set(p.name for p in tmp_path.iterdir()) - set(before)) == [
+        "o.as", "p.html", "r.md", "r_segments.png"]
+    assert "wrote p.html: main line 19: LMOVE" in out
+    assert "(r_segments.png)" in (tmp_path / "r.md").read_text()
+
+
+def test_a_folder_output_keeps_what_it_did_not_write(tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    mine = tmp_path / "mine"
+    (mine / "log.npz").mkdir(parents=True)  # the user's folder, of an output's name
+    (mine / "log.npz" / "data.bin").write_bytes(b"precious")
+    status, _, err = _main(["simulate", "joint", "--duration", "0.01", "--quiet", "--out", mine],
+                           capsys)
+    assert status == 1 and err.splitlines()[-1].endswith(f"{mine / 'log.npz'} is a folder")
+    assert [p.name for p in mine.iterdir()] == ["log.npz"]
+    assert (mine / "log.npz" / "data.bin").read_bytes() == b"precious"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]  # no scratch folder left
+    private = tmp_path / "private"
+    private.mkdir()
+    os.chmod(private, 0o700)
+    before = os.stat(private)
+    for _ in range(2):  # a new run into the folder of an earlier one replaces its files
+        status, _, err = _main(["simulate", "joint", "--duration", "0.01", "--quiet", "--out",
+                                private], capsys)
+        assert status == 0, err
+        after = os.stat(private)
+        assert (after.st_ino, after.st_mode) == (before.st_ino, before.st_mode)
+    assert (private / "log.npz").is_file()

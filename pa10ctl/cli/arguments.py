@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import math
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import TypeVar
 
 from pa10ctl.support.text import terminal_text
@@ -113,3 +113,42 @@ MAX_SKEW_SAMPLES = 100_000
 
 
 MAX_SEED = 2**64 - 1
+
+
+MAX_SEGMENT_SAMPLES = 10_000
+"""``replace --samples`` bound: samples per AS segment check (each sample of each segment is kept
+in the result and drawn, about 100 bytes and an inverse kinematics each)."""
+
+
+MAX_SEGMENT_TOLERANCE_MM = 10_000.0
+"""``replace --segment-tolerance`` bound [mm] (10 m: beyond the reach of any arm here)."""
+
+
+MAX_PLACEMENT_CANDIDATES = 100_000
+"""``place --candidates`` bound: each random candidate is scored over every point of the program
+and kept (about 1 kB each, 100 MB; hours of work for a long program)."""
+
+
+MAX_PLACEMENT_TOP = 1_000
+"""``place --top`` bound: the placements reported."""
+
+
+MAX_PLACEMENT_RANGE_MM = 100_000.0
+"""``place --x-range/--y-range/--height`` bound [mm]: each end within +-100 m."""
+
+
+MAX_PLACEMENT_YAW_DEG = 360.0
+"""``place --yaw-range`` bound [deg]: each end within +-360 deg."""
+
+
+def _ordered_range(values: Sequence[float], option: str, bound: float, unit: str) -> None:
+    """``MIN MAX`` of a search range, as typed: ``MIN <= MAX``, both within ``+-bound``.
+
+    Raises:
+        _Usage: a bad pair, stated in the user's unit.
+    """
+    low, high = values
+    if low <= high and -bound <= low and high <= bound:
+        return
+    raise _Usage(f"{option}: expected MIN <= MAX within [{-bound:g}, {bound:g}] {unit}, "
+                 f"received {low:g} {high:g} {unit}")

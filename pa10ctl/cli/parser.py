@@ -8,7 +8,11 @@ import argparse
 import os
 
 from pa10ctl.cli.arguments import (
+    MAX_PLACEMENT_CANDIDATES,
+    MAX_PLACEMENT_TOP,
     MAX_SEED,
+    MAX_SEGMENT_SAMPLES,
+    MAX_SEGMENT_TOLERANCE_MM,
     MAX_SKEW_SAMPLES,
     ROBOT_HELP,
     _bounded,
@@ -201,12 +205,13 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         "steps")
     p.add_argument("--torques-plot", type=_path,
                    help="PNG path (default <report stem>_torques.png)")
-    p.add_argument("--samples", type=int, default=101,
+    p.add_argument("--samples", type=_integer(2, MAX_SEGMENT_SAMPLES), default=101,
                    help="AS: samples per segment check, ends included")
-    p.add_argument("--segment", type=int, metavar="LINE",
+    p.add_argument("--segment", type=_integer(1, 2**31 - 1), metavar="LINE",
                    help="AS: the motion (its line number) --html plays with both robots "
                         "(default: the worst failed segment)")
-    p.add_argument("--segment-tolerance", type=float, default=1.0, metavar="MM",
+    p.add_argument("--segment-tolerance", default=1.0, metavar="MM",
+                   type=_bounded(0.0, MAX_SEGMENT_TOLERANCE_MM, open_low=True, unit="mm"),
                    help="AS: largest TCP distance between the robots along a JMOVE [mm]")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=cmd_replace)
@@ -231,8 +236,10 @@ def get_argument_parser() -> argparse.ArgumentParser:
     p.add_argument("--criteria", nargs="+", default=["joint", "singular", "torque"],
                    choices=["joint", "singular", "torque"], help="margins used")
     p.add_argument("--seed", type=seed, default=0, help="random seed (an integer >= 0)")
-    p.add_argument("--candidates", type=int, default=200, help="random candidates")
-    p.add_argument("--top", type=int, default=5, help="placements reported")
+    p.add_argument("--candidates", type=_integer(1, MAX_PLACEMENT_CANDIDATES), default=200,
+                   help="random candidates")
+    p.add_argument("--top", type=_integer(1, MAX_PLACEMENT_TOP), default=5,
+                   help="placements reported")
     p.add_argument("--report", type=_path, help="write the Markdown table (default: none)")
     p.add_argument("--plot", type=_path,
                    help="write a PNG of the candidates and the best placements (default: none)")

@@ -11,7 +11,12 @@ from typing import Any
 
 import numpy as np
 
-from pa10ctl.cli.arguments import _Usage
+from pa10ctl.cli.arguments import (
+    MAX_PLACEMENT_RANGE_MM,
+    MAX_PLACEMENT_YAW_DEG,
+    _ordered_range,
+    _Usage,
+)
 from pa10ctl.cli.format import _jsonable
 from pa10ctl.errors import InputError
 from pa10ctl.support.arrays import DEG
@@ -86,9 +91,13 @@ def _replace_as(args: argparse.Namespace, options: dict[str, Any]) -> int:
 
 def _check_outputs(args: argparse.Namespace, given: Sequence[tuple[str | None, str]]) -> None:
     """The output arguments given, checked before any work (their folders exist, none is a
-    folder, none names the program or another output)."""
+    folder, none names the program, a robot file read or another output). The robots are
+    loaded first (``args.source``/``args.target`` become :class:`~pa10ctl.model.Robot`), so
+    their description files and those they extend count as inputs."""
+    from pa10ctl.model import as_robot
     from pa10ctl.support.files import check_outputs
 
+    args.source, args.target = as_robot(args.source), as_robot(args.target)
     present = [(path, name) for path, name in given if path is not None]
     check_outputs([p for p, _ in present], [n for _, n in present],
                   inputs={"program": args.program})
@@ -153,6 +162,10 @@ def cmd_replace(args: argparse.Namespace) -> int:
 def cmd_place(args: argparse.Namespace) -> int:
     from pa10ctl.replacement import placement as pl
 
+    for values, option in ((args.x_range, "--x-range"), (args.y_range, "--y-range"),
+                           (args.height, "--height")):
+        _ordered_range(values, option, MAX_PLACEMENT_RANGE_MM, "mm")
+    _ordered_range(args.yaw_range, "--yaw-range", MAX_PLACEMENT_YAW_DEG, "deg")
     mm = [np.asarray(v, dtype=float) / 1000.0 for v in (args.x_range, args.y_range, args.height)]
     yaw = np.asarray(args.yaw_range, dtype=float) * DEG
     bounds = pl.Bounds((mm[0][0], mm[0][1]), (mm[1][0], mm[1][1]), (yaw[0], yaw[1]),

@@ -8,8 +8,13 @@ import json
 import sys
 from typing import Any
 
+from pa10ctl.cli.arguments import _Usage
 from pa10ctl.cli.format import _jsonable, _wrote
 from pa10ctl.cli.progress import _bar, _fraction_progress
+from pa10ctl.errors import InputError
+
+_FUZZ_ARGUMENTS = ("inputs, minutes", "targets", "inputs", "minutes", "seed", "time_limit")
+"""The arguments :func:`pa10ctl.tools.fuzz.run_fuzz` checks before its first case."""
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -71,6 +76,10 @@ def cmd_fuzz(args: argparse.Namespace) -> int:
     try:
         with contextlib.redirect_stdout(report):
             status = run_from_args(args, _fraction_progress(bar))
+    except InputError as exc:  # the campaign's checks of its arguments, before any case
+        if exc.argument not in _FUZZ_ARGUMENTS:
+            raise
+        raise _Usage(str(exc)) from None
     finally:
         if bar is not None:
             bar.close()
