@@ -2,17 +2,30 @@
 
 Every error raised on purpose by pa10ctl derives from :class:`Pa10ctlError`. Each subclass keeps its
 context as attributes (the file, the joint, the argument, ...) and its message says what would have
-been valid, so a user can fix the input without reading the source.
+been valid, so a user can fix the input without reading the source. A value in a message is
+shown as the user would type it: NumPy's scalar form (``np.float64(0.5)``) is shown as ``0.5``.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Sequence
 from typing import Any
+
+_NUMPY_SCALAR = re.compile(r"\bnp\.(?:float|int|uint|complex|bool|str)[0-9_]*\(([^()]*)\)")
+
+
+def plain_values(text: str) -> str:
+    """``text`` with NumPy's scalar reprs (``np.float64(0.5)``, ``np.int64(3)``) shown as the
+    plain values (``0.5``, ``3``)."""
+    return _NUMPY_SCALAR.sub(r"\1", text)
 
 
 class Pa10ctlError(Exception):
     """Base class of every error raised by pa10ctl on purpose."""
+
+    def __str__(self) -> str:
+        return plain_values(super().__str__())
 
 
 def _located(file: str, reason: str, *where: str | None) -> str:

@@ -539,3 +539,48 @@ def test_urdf_without_visuals_keeps_an_empty_geometry(tmp_path: Path) -> None:
         geom = robot.visual_model
     assert [w for w in caught if issubclass(w.category, Pa10ctlWarning)] == []
     assert geom is not None and geom.ngeoms == 0
+
+
+# -- careless users of the API: a run too large, values shown as typed ---------------------------
+@pytest.mark.parametrize("duration, dt", [(1e9, 1e-3), (2000.0, 1e-3), (100.0, 1e-6)])
+def test_a_run_too_large_is_refused_before_allocating(duration: float, dt: float) -> None:
+    import tracemalloc
+
+    from pa10ctl.errors import InputError
+    from pa10ctl.simulation import simulate
+    from pa10ctl.simulation.loop import MAX_INTEGRATION_STEPS, MAX_LOG_ROWS
+
+    robot = pa10ctl.load("pa10")
+    tracemalloc.start()
+    try:
+        with pytest.raises(InputError, match=rf"^duration: expected at most {MAX_LOG_ROWS} "
+                                             rf"logged control steps .* and "
+                                             rf"{MAX_INTEGRATION_STEPS} integration steps: a "
+                                             r"duration of at most [0-9.]+ s at dt"):
+            simulate(robot, None, duration, np.zeros(robot.nq), dt=dt, control_dt=1e-3)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 10_000_000  # refused before the log (at least 0.57 GB) is allocated
+
+
+def test_the_largest_run_allowed_is_accepted_by_the_bound() -> None:
+    from pa10ctl.simulation.loop import MAX_LOG_ROWS, check_run_size, log_row_bytes
+
+    check_run_size((MAX_LOG_ROWS - 1) * 1e-3, 1e-3, 1e-3)  # the bound's own edge
+    assert log_row_bytes(7, 7, 4) == 655 and log_row_bytes(6, 6, 0) == 574
+
+
+@pytest.mark.parametrize("make", ["bounds", "samples"])
+def test_messages_show_numpy_values_as_typed(make: str) -> None:
+    from pa10ctl.errors import InputError
+    from pa10ctl.replacement.placement import Bounds
+    from pa10ctl.replacement.segments import sample_grid
+
+    with pytest.raises(InputError) as info:
+        if make == "bounds":
+            Bounds(x=(np.float64(1.5), np.float64(0.25))).array()
+        else:
+            sample_grid(np.int64(1))
+    text = str(info.value)
+    assert "np." not in text and ("x=(1.5, 0.25)" in text or text.endswith("received 1"))
