@@ -214,7 +214,8 @@ def test_results_go_into_a_new_folder_with_its_parents(tmp_path) -> None:  # typ
     result = experiments.experiment_c(duration=0.05)
     out = tmp_path / "a" / "b" / "run"
     paths = experiments.write_result(result, out)
-    assert sorted(paths) == sorted(out.iterdir())
+    record = out / ".pa10ctl-outputs.json"  # the files pa10ctl wrote, for the next run
+    assert sorted(paths) == sorted(p for p in out.iterdir() if p != record)
     names = {p.name for p in paths}
     assert {"log.npz", "summary.json", "viewer.html", "tool_position.png"} <= names
     assert json.loads((out / "summary.json").read_text()) == json.loads(
