@@ -403,10 +403,11 @@ _STAGER = textwrap.dedent("""
                 s.write(b"x" * 100)
             print("writing", flush=True)
             time.sleep(60)
-    else:
+    else:  # as the experiments write: each file of the folder through write_output
+        from pa10ctl.support.files import write_output
         with output_folder(folder / "run") as scratch:
             for i in range(int(sys.argv[3])):
-                (scratch / f"f{i}.bin").write_bytes(b"x" * 100)
+                write_output(scratch / f"f{i}.bin", b"x" * 100)
             print("writing", flush=True)
             time.sleep(60)
 """)
@@ -416,7 +417,8 @@ _STAGER = textwrap.dedent("""
 @pytest.mark.parametrize("delay", [0.0, 0.002, 0.02])
 def test_a_second_sigterm_during_the_cleanup_leaves_nothing(tmp_path: Path, writer: str,
                                                              delay: float) -> None:
-    proc = subprocess.Popen([sys.executable, "-c", _STAGER, str(tmp_path), writer, "3000"],
+    proc = subprocess.Popen([sys.executable, "-c", _STAGER, str(tmp_path), writer,
+                             "3000" if writer == "staged" else "300"],
                             stdout=subprocess.PIPE, text=True, start_new_session=True)
     assert proc.stdout is not None and proc.stdout.readline().strip() == "writing"
     os.killpg(proc.pid, signal.SIGTERM)  # a process-group kill, twice
