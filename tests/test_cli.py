@@ -717,7 +717,7 @@ def test_an_as_conversion_writes_its_whole_set(tmp_path: Path,
     assert status == 0, err
     assert sorted(set(p.name for p in tmp_path.iterdir()) - set(before)) == [
         "o.as", "p.html", "r.md", "r_segments.png"]
-    assert "wrote p.html: main line 19: LMOVE" in out
+    assert "wrote o.as, r_segments.png, r.md\nwrote p.html: main line 19: LMOVE" in out
     assert "(r_segments.png)" in (tmp_path / "r.md").read_text()
 
 

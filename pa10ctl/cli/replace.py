@@ -74,7 +74,8 @@ def _replace_as(args: argparse.Namespace, options: dict[str, Any]) -> int:
     if done.segment is not None and done.overlay_max_deviation is not None:
         pages.append(f"wrote {args.html}: {done.segment.label} with both robots (largest TCP "
                      f"distance {done.overlay_max_deviation * 1000:.4g} mm)")
-    summary = {"output": str(args.output), "report": args.report, "header": list(res.header),
+    summary = {"output": str(args.output), "report": args.report,
+               "written": [str(p) for p in done.written], "header": list(res.header),
                "segments_failed": [f"{c.label}: {c.reason}" for c in res.failed],
                "html": pages}
     if args.json:
@@ -83,7 +84,7 @@ def _replace_as(args: argparse.Namespace, options: dict[str, Any]) -> int:
     t = terminal_text
     for h in res.header:
         print(t(h))
-    print(f"wrote {t(str(args.output))}" + (f" and {t(args.report)}" if args.report else ""))
+    print("wrote " + ", ".join(t(str(p)) for p in done.written if str(p) != str(args.html)))
     for line in pages:
         print(t(line))
     return 0

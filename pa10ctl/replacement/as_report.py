@@ -207,7 +207,7 @@ class AsReplacement:
 
     Attributes:
         conversion: the converted program.
-        written: every file written, in order (report plot, report, page, program).
+        written: every file written, in order (program, report plot, report, page).
         segment: the segment the page plays (with ``html_path``).
         overlay_max_deviation: the largest TCP distance drawn in the page [m] (with
             ``html_path``).
@@ -250,13 +250,14 @@ def replace_as(program_path: str | Path, output_path: str | Path, source: Any = 
     inputs = {"program": program_path}
     check_outputs(paths, names, inputs=inputs)
     result = convert_as(read_as(program_path), source, target, mode, **options)
-    files = [] if report is None else _report_files(result, report, plot)
+    files = [(out, encode(result.text))]
+    if report is not None:
+        files += _report_files(result, report, plot)
     check, overlay_out = None, None
     if html_path is not None:
         check = pick_segment(result, segment)
         page, overlay_out = segment_page(result, check)
         files.append((Path(html_path), page.encode("utf-8")))
-    files.append((out, encode(result.text)))
-    written = write_outputs(dict(files), names, inputs=inputs)
+    written = write_outputs(dict(files), [names[-1], *names[:-1]], inputs=inputs)
     return AsReplacement(result, tuple(written), check,
                          None if overlay_out is None else overlay_out.max_deviation)
