@@ -385,7 +385,7 @@ def test_live_server_draws_the_robot(page: Page, load_robot) -> None:
         second = _next_line(lines, proc, deadline)
         found = re.search(rf"http://127\.0\.0\.1:{port + 1}/([A-Za-z0-9_-]{{22,}})/static/",
                           second)
-        assert found, second  # the page lives under a random token path (issue 12)
+        assert found, second  # the page lives under a random token path
         url = found.group(0)
         started = time.perf_counter() - t0
         page.goto(url)
@@ -410,7 +410,7 @@ def test_live_server_draws_the_robot(page: Page, load_robot) -> None:
 
 
 def test_static_page_has_title_legend_and_controls(page: Page, tmp_path: Path) -> None:
-    """Issue 16: the page of a run has its title, a legend line per line and arrow (the force
+    """The page of a run has its title, a legend line per line and arrow (the force
     arrow's scale in mm/N), visible play/pause, time slider and loop switch (on); the slider
     moves the animation to its time; play loops past the end."""
     from pa10ctl import experiments
@@ -470,7 +470,7 @@ def test_static_page_has_title_legend_and_controls(page: Page, tmp_path: Path) -
 
 
 def test_static_page_escapes_names(page: Page, load_robot, tmp_path: Path) -> None:
-    """Issue 12: a title, legend or info line with markup is shown as text, not run."""
+    """A title, legend or info line with markup is shown as text, not run."""
     robot = load_robot("pa10")
     evil = '<img src=x onerror="window.pwned = 1"> & <b>bold</b>'
     viewer = Viewer(robot, title=evil)

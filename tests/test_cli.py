@@ -233,7 +233,7 @@ def test_fk_outside_the_limits_warns_and_evaluates(capsys: pytest.CaptureFixture
     assert "joint 'S2' = 120 deg is outside its limits [-97, 97] deg" in err
 
 
-# Random argument fuzzing (issue 8 item 6): whatever the arguments, the CLI ends with status 0,
+# Random argument fuzzing: whatever the arguments, the CLI ends with status 0,
 # 1 (a one-line error) or 2 (argparse usage), and never prints a traceback. Commands that run
 # long jobs or servers (demo, simulate, bench, sweep, live view) are left out of the vocabulary.
 _COMMANDS = ["fk", "ik", "dynamics", "skew", "urdf", "replace", "view"]
@@ -271,7 +271,7 @@ def _fuzz_once(subcommand: str, tokens: list[str], folder: Path) -> None:
         assert len(errors) == 1 and ": error: " in errors[0], (argv, text)
 
 
-# -- issue 12 items 5-6, issue 16 item 4: bad values are usage errors; output for people --------
+# -- bad values are usage errors; output for people -------------------------------------------
 @pytest.mark.parametrize("args", [
     ["fk", "pa10", "0", "0"],                                   # wrong arity (6 joints)
     ["fk", "pa10", "0", "0", "0", "0", "0", "0", "0"],
@@ -508,7 +508,7 @@ def test_unexpected_exceptions_are_one_line(capsys: pytest.CaptureFixture[str]) 
     assert status == 1 and out == "" and len(err.splitlines()) == 1 and "Traceback" not in err
 
 
-# -- progress (issue 16 item 8) -------------------------------------------------------------------
+# -- progress -------------------------------------------------------------------------------------
 def _in_a_terminal(*args: str, cwd: Path) -> str:
     """Run ``python -m pa10ctl ARGS`` with stdout and stderr on a pseudo-terminal; its output."""
     import pty
@@ -551,7 +551,7 @@ def test_progress_bar_on_a_terminal_only(tmp_path: Path,
     assert status == 0 and "%|" not in out + err
 
 
-# -- sweep workers (issue 12 item 5) --------------------------------------------------------------
+# -- sweep workers --------------------------------------------------------------------------------
 def test_worker_count_is_bounded_by_runs_and_cpus() -> None:
     from pa10ctl.tools.sweep import worker_count
 

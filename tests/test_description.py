@@ -419,7 +419,7 @@ def test_random_mutations_give_only_description_errors(data: st.DataObject) -> N
     assert robot.nq == robot.nv
 
 
-# -- the fuzz campaign's remaining kinds (issue 12): each message names the file and the place ---
+# -- the fuzz campaign's remaining kinds: each message names the file and the place -----------
 def _ux150_with(pattern: str, replacement: str, count: int = 1) -> str:
     import re
 

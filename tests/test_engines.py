@@ -1,4 +1,4 @@
-"""The shipped URDFs in MuJoCo and Drake (issue 14): every engine loads them without a warning and
+"""The shipped URDFs in MuJoCo and Drake: every engine loads them without a warning and
 computes the same mass matrix, inverse dynamics and gravity as Pinocchio; the one consistent
 inertia written in place of published data leaves every joint torque unchanged."""
 

@@ -1,5 +1,4 @@
-"""Hostile files and careless users, the input side (issue 12, items 2, 3 and the load-time half
-of 4 and 5): robot files are regular files read once with a stated size cap; a URDF is parsed
+"""Hostile files and careless users, the input side: robot files are regular files read once with a stated size cap; a URDF is parsed
 once, without a DOCTYPE or entities, and Pinocchio builds the text that was checked; models have
 a size limit; names with control characters are refused; mesh paths stay inside the URDF's folder
 and are read only when the geometry is drawn.

@@ -1,4 +1,4 @@
-"""MuJoCo as the simulated plant (issue 14): every controller runs on the MJCF model with the
+"""MuJoCo as the simulated plant: every controller runs on the MJCF model with the
 loop's RK4 and ZOH control; experiment C equals the Pinocchio plant; MuJoCo's real contact
 (a rigid table, an inside edge) agrees with the elastic-wall model where they overlap; a carried
 object with mass between the robot and the simulated partner."""

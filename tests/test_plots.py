@@ -207,7 +207,7 @@ def test_plots_imports_no_domain_above_it() -> None:
                     "pa10ctl.simulation"}
 
 
-# -- PNG files: one draw, worker processes (issue 16 item 3: demo start-up) ---------------------
+# -- PNG files: one draw, worker processes (the demo's start-up) --------------------------------
 def test_figures_of_a_run_fit_their_margins_and_are_drawn_once(result, monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """Experiment C's figures, thesis and native, fit their fixed margins: no tight_layout (a
     second measuring draw) is needed, and every label lies inside the figure."""

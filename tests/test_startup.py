@@ -1,5 +1,5 @@
 """Start-up: ``import pa10ctl``, ``load``, kinematics and dynamics load no heavy library, and the
-URDF text written without yourdfpy is yourdfpy's, byte for byte (issue 16 item 3)."""
+URDF text written without yourdfpy is yourdfpy's, byte for byte."""
 
 from __future__ import annotations
 
@@ -181,7 +181,7 @@ def test_urdf_xml_refuses_what_xml_cannot_carry(name: str) -> None:
         urdf_xml.to_xml(robot, _origin_attrib)
 
 
-# -- the demo's viewer page and the start-up figures (issue 16 item 3) ---------------------------
+# -- the demo's viewer page and the start-up figures ----------------------------------------------
 def test_the_demo_viewer_page_loads_no_trimesh_scipy_or_networkx() -> None:
     """The viewer page of a run needs Pinocchio's Meshcat backend only: its Viser backend (and
     with it trimesh, SciPy, NetworkX) is not imported, and trimesh still imports afterwards."""

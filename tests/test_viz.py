@@ -282,7 +282,7 @@ def test_arrow_scale_is_a_visible_round_number() -> None:
 def test_overlay_thins_long_programs(load_robot) -> None:
     """Beyond OVERLAY_MAX_STEPS steps the page shows that many evenly spaced steps (the first,
     last and worst among them) with at most OVERLAY_MAX_FRAMES key frames; the result keeps
-    every step's deviation. Page size per step before thinning was ~40 kB (issue 12)."""
+    every step's deviation. A page without thinning takes ~40 kB per step."""
     from pa10ctl.replacement import overlay as ov
 
     robot = load_robot("pa10")
@@ -540,7 +540,7 @@ def _websocket(url: str, headers: dict[str, str]) -> tuple[int, int]:
 
 
 def test_live_server_serves_only_its_token_path_to_local_host_names(load_robot) -> None:
-    """Issue 12: the page and websocket live under a random path; a Host or Origin header other
+    """The page and websocket live under a random path; a Host or Origin header other
     than 127.0.0.1/localhost with the server's port (DNS rebinding) is refused with 403."""
     robot = load_robot("pa10")
     with Viewer(robot, live=True, port=find_free_port(17400)) as viewer:
@@ -610,7 +610,7 @@ def _unix_connect_as(path: str, uid: int | None) -> str:
 
 
 def test_live_command_channel_is_a_socket_only_this_user_can_reach(load_robot) -> None:
-    """Issue 12: meshcat's command channel (ZMQ: draws, deletes, reads the scene) is a Unix
+    """Meshcat's command channel (ZMQ: draws, deletes, reads the scene) is a Unix
     socket in a folder of mode 0700, no TCP port. A process of this user gets an answer; a
     process of another user (uid 65534, when the test runs as root) gets none and the scene is
     left alone."""
@@ -666,7 +666,7 @@ def test_figure_is_a_static_picture_of_the_scene(load_robot) -> None:
 
 
 def test_floor_grid_lies_under_the_robot(load_robot) -> None:
-    """Issue 16: the grid is a floor at the robot's lowest point (its base), around what is
+    """The grid is a floor at the robot's lowest point (its base), around what is
     shown, in 0.1 m cells (meshcat's own 20 m grid crowded the horizon at mid-height)."""
     robot = load_robot("ux150") if "ux150" in ROBOTS else load_robot("pa10")
     viewer = Viewer(robot)

@@ -1,4 +1,4 @@
-"""What a robot replacement does to the joint torques and speeds (issue 5, item 5).
+"""What a robot replacement does to the joint torques and speeds .
 
 A taught program (the UX150's PG_0 by default) is converted to the new robot with
 :func:`~pa10ctl.replacement.conversion.convert`; then **both** robots play their own joint

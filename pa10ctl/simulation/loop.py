@@ -419,7 +419,7 @@ def simulate(
     v = np.zeros(robot.nv) if v0 is None else robot.check_v(v0, "v0").copy()
     limits = _torque_limits(robot, torque_limit)
     m = robot.model
-    # -- plant dispatch (issue 14): Pinocchio's ABA here, or another engine's forward dynamics
+    # -- plant dispatch: Pinocchio's ABA here, or another engine's forward dynamics
     # behind the same rk4/euler interface; nothing below depends on which.
     if plant == "pinocchio":
         dynamics: Any = _Plant(robot, environment)
