@@ -1,5 +1,5 @@
-"""Hostile files and careless users, the input side: robot files are regular files read once with a stated size cap; a URDF is parsed
-once, without a DOCTYPE or entities, and Pinocchio builds the text that was checked; models have
+"""Hostile files and careless users, the input side: robot files are regular files read once
+with a stated size cap; a URDF is parsed once, without a DOCTYPE or entities, and Pinocchio builds the text that was checked; models have
 a size limit; names with control characters are refused; mesh paths stay inside the URDF's folder
 and are read only when the geometry is drawn.
 
