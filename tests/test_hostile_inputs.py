@@ -1,7 +1,7 @@
-"""Hostile files and careless users, the input side: robot files are regular files read once
-with a stated size cap; a URDF is parsed once, without a DOCTYPE or entities, and Pinocchio builds the text that was checked; models have
-a size limit; names with control characters are refused; mesh paths stay inside the URDF's folder
-and are read only when the geometry is drawn.
+"""Hostile files and careless users, the input side: robot files are regular files read once with a
+stated size cap; a URDF is parsed once, without a DOCTYPE or entities, and Pinocchio builds the
+text that was checked; models have a size limit; names with control characters are refused; mesh
+paths stay inside the URDF's folder and are read only when the geometry is drawn.
 
 Nothing here writes outside ``tmp_path``; ``/dev/zero`` is only named through a link (opened
 read-only by the reader, which refuses it before reading a byte).
