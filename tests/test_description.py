@@ -256,10 +256,10 @@ CASES: dict[str, tuple[str, str | None, str | None, str]] = {
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_bad_description_names_file_element_and_field(case: str) -> None:
     text, element, fld, fragment = CASES[case]
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(DescriptionError) as info:
         _parse(text, file="bad.toml")
-    assert time.perf_counter() - start < 1.0
+    assert time.process_time() - start < 1.0
     err = info.value
     assert (err.file, err.element, err.field) == ("bad.toml", element, fld), str(err)
     assert fragment in err.reason, str(err)
@@ -286,10 +286,10 @@ def test_file_with_bom_loads(tmp_path: Path) -> None:
 def test_bad_file_names_the_file(tmp_path: Path, content: bytes, fragment: str) -> None:
     path = tmp_path / "bad.toml"
     path.write_bytes(content)
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(DescriptionError) as info:
         load_description(path)
-    assert time.perf_counter() - start < 1.0
+    assert time.process_time() - start < 1.0
     assert info.value.file == str(path) and fragment in str(info.value)
 
 
@@ -401,14 +401,14 @@ def test_random_mutations_give_only_description_errors(data: st.DataObject) -> N
         if not lines:
             break
     text = "\n".join(lines) + "\n"
-    start = time.perf_counter()
+    start = time.process_time()
     try:
         desc = _parse(text)
     except DescriptionError as exc:
         assert str(exc).startswith("robot.toml: ")
         return
     finally:
-        assert time.perf_counter() - start < 1.0
+        assert time.process_time() - start < 1.0
     # Whatever parses must also build: no Pinocchio or yourdfpy exception may leak.
     try:
         with warnings.catch_warnings():

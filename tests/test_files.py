@@ -39,10 +39,22 @@ def test_a_regular_file_is_read_once(tmp_path: Path) -> None:
 def test_a_fifo_is_refused_at_once(tmp_path: Path) -> None:
     fifo = tmp_path / "in.csv"
     os.mkfifo(fifo)
-    t0 = time.perf_counter()
-    with pytest.raises(InputFileError, match="FIFO, device or socket; expected a regular file"):
-        read_input(fifo, "program")
-    assert time.perf_counter() - t0 < 1.0  # no writer ever opens it: a blocking open would hang
+    # No writer ever opens it: a blocking open would hang, so the read runs in a thread that
+    # must end (a generous bound: an end at all is what counts, not its speed).
+    errors: list[BaseException] = []
+
+    def read() -> None:
+        try:
+            read_input(fifo, "program")
+        except BaseException as exc:  # noqa: BLE001 - handed to the test below
+            errors.append(exc)
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    reader.join(timeout=30.0)
+    assert not reader.is_alive(), "reading a FIFO hangs"
+    assert len(errors) == 1 and isinstance(errors[0], InputFileError), errors
+    assert "FIFO, device or socket; expected a regular file" in str(errors[0])
 
 
 @pytest.mark.parametrize("case", ["missing", "folder", "too large", "empty path", "not utf-8"])

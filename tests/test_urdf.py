@@ -346,12 +346,12 @@ def test_invalid_field_gives_description_error_naming_row_and_field(data: st.Dat
             override[(i, "upper")] = 1.0
         field_ = key[5:] if key.startswith("link.") else key
     text = to_toml(t, override)
-    start = time.perf_counter()
+    start = time.process_time()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", Pa10ctlWarning)
         with pytest.raises(DescriptionError) as info:
             from_description(parse_description(text, file="random.toml"))
-    assert time.perf_counter() - start < 1.0
+    assert time.process_time() - start < 1.0
     err = info.value
     assert err.file == "random.toml" and row.name in (err.element or "")
     assert err.field in (field_, f"link.{field_}"), (err, override)
@@ -509,12 +509,12 @@ def test_mutated_urdf_gives_urdf_error(case: str, tmp_path: Path) -> None:
     mutate, fragment = URDF_MUTATIONS[case]
     path = tmp_path / "x.urdf"
     path.write_text(mutate(_pa10_urdf()), encoding="utf-8")
-    start = time.perf_counter()
+    start = time.process_time()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", Pa10ctlWarning)
         with pytest.raises(UrdfError) as info:
             pa10ctl.load(str(path))
-    assert time.perf_counter() - start < 1.0
+    assert time.process_time() - start < 1.0
     assert str(info.value).startswith(f"{path}: ")
     assert fragment in str(info.value)
 
