@@ -41,6 +41,7 @@ from pa10ctl.errors import InputError
 from pa10ctl.model import Robot
 from pa10ctl.robots.pa10 import THESIS_MAP, THESIS_ROBOTS, thesis_lengths
 from pa10ctl.simulation import SimLog
+from pa10ctl.support.text import plot_text
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -188,7 +189,7 @@ def joint_figure(log: SimLog, kind: str, title: str = "", *, frame: Frame = "aut
             lim = log.meta["effort_limit"][i]
             ax.axhline(lim, color="r", lw=0.6, ls=":")
             ax.axhline(-lim, color="r", lw=0.6, ls=":")
-        ax.set_ylabel(f"{names[i]}\n[{unit}]")
+        ax.set_ylabel(f"{plot_text(names[i])}\n[{unit}]")
         ax.grid(True, lw=0.3)
         floor_axis(ax, np.concatenate(shown), unit)
     axes[-1, 0].set_xlabel("t [s]")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as dt
+import os
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,7 @@ from pa10ctl.cli import main
 from pa10ctl.errors import AsProgramError, InputError, ProgramError
 from pa10ctl.replacement import as_program as asp
 from pa10ctl.replacement.as_conversion import _oat_matrix, _oat_values, convert_as
+from pa10ctl.replacement.program_csv import parse_program
 
 DATA = Path(__file__).parent / "data"
 CELL = (DATA / "cell.as").read_text(encoding="utf-8")
@@ -366,3 +368,194 @@ def test_same_robot_failures_stay_in_the_header() -> None:
     assert res.text.endswith(text) and asp.STATUS_MARK not in res.text
     other = convert_as(asp.parse_as(text), "ux150", "bx100l", "exact", when=WHEN)
     assert other.failed and other.text.count(asp.STATUS_MARK) == 1
+
+
+# -- the input rules of every program file ---------------------------------------------------------
+def _joints(*rows: str) -> str:
+    return ".PROGRAM p()\nJMOVE #a\n.END\n.JOINTS\n" + "".join(r + "\n" for r in rows) + ".END\n"
+
+
+@pytest.mark.parametrize(("row", "field", "words"), [
+    ("#a 1e308 10.44 -50 0 -40 0", "j1", r"within \+-720 deg, found 1e\+308"),
+    ("#a 7.2057 10.44 -50 0 -40 720.5", "j6", r"within \+-720 deg, found 720\.5"),
+    ("#a 7.2057 10.44 -50 0 -40 1e400", "j6", "expected a finite number for j6, found '1e400'"),
+    ("#a 7.2057 10.44 -50 0 -40 -inf", "j6", "expected a finite number for j6"),
+    ("#a 7,2057 10,44 -50 0 -40 0", "j1", r"found '7,2057', a comma between two digits \(a "
+     r"decimal comma\?\); expected '\.' as the decimal separator"),
+    ("#a 7.2057 10.44 -50 0 -40,5 0", "j5", "found '-40,5', a comma between two digits"),
+    ("#a 7.2057 \u0661\u0660 -50 0 -40 0", "j2", "in ASCII digits 0-9"),
+    ("#a 7.2057 1_0 -50 0 -40 0", "j2", "in ASCII digits 0-9"),
+    ("#a 7.2057 10.44 -50 0 -40 0;5", "j6", "decimal comma"),
+])
+def test_point_values_follow_the_numeric_rules_of_csv_programs(row: str, field: str,
+                                                               words: str) -> None:
+    """1e308 deg is refused, not wrapped to 13.9 deg; a decimal comma is refused with a hint, not
+    read as two values (j1 = 7, j2 = 2057 deg and the 7th value taken as an external axis)."""
+    with pytest.raises(AsProgramError, match=words) as info:
+        asp.parse_as(_joints(row), "p.as")
+    assert (info.value.line, info.value.column) == (5, field)
+
+
+@pytest.mark.parametrize(("cell", "words"), [
+    ("1e308", r"within \+-720 deg"), ("7,2", "decimal comma"),
+    ("\u0661\u0660", "in ASCII digits 0-9"), ("1_0", "in ASCII digits 0-9"),
+    ("1e400", "expected a finite number")])
+def test_csv_programs_keep_the_same_numeric_rules(cell: str, words: str) -> None:
+    text = f'step,j1,j2,j3,j4,j5,j6\n1,"{cell}",0,0,0,0,0\n' if "," in cell else \
+        f"step,j1,j2,j3,j4,j5,j6\n1,{cell},0,0,0,0,0\n"
+    with pytest.raises(ProgramError, match=words) as info:
+        parse_program(text, "p.csv")
+    assert (info.value.line, info.value.column) == (2, "j1")
+
+
+def test_transformation_values_are_bounded() -> None:
+    with pytest.raises(AsProgramError, match=r"O: expected an angle within \+-720") as info:
+        asp.parse_as(".TRANS\nt 1000 0 800 1e308 180 0\n.END\n", "t.as")
+    assert info.value.column == "O"
+    with pytest.raises(AsProgramError, match=r"Y: expected a position within \+-1e\+06 mm"):
+        asp.parse_as(".TRANS\nt 1000 -1e7 800 0 180 0\n.END\n", "t.as")
+    assert asp.parse_as(".TRANS\nt 1000 0 800 0 180 0 1e9\n.END\n").trans["t"].values[6] == 1e9
+
+
+def test_commas_between_values_are_separators() -> None:
+    f = asp.parse_as(_joints("#a 7.2057, 10.44 ,-50,  0 , -40 , 0"))
+    assert f.joints["a"].values == (7.2057, 10.44, -50.0, 0.0, -40.0, 0.0)
+
+
+@pytest.mark.parametrize("ending", ["\r", "\r\n", "\n"])
+def test_every_line_ending_inside_one_file_is_a_line_break(ending: str) -> None:
+    """A .JOINTS block with CR-only (or CRLF) line endings inside an LF file is read and converted
+    like the rest, and comes back with its own endings."""
+    block = ending.join([".JOINTS", "#a 7.2057 10.44 -50 0 -40 0", "#b 17.2 10.44 -50 0 -40 0",
+                         ".END"]) + ending
+    text = ".PROGRAM p()\nJMOVE #a\nJMOVE #b\n.END\n" + block
+    f = asp.parse_as(text)
+    assert set(f.joints) == {"a", "b"}
+    assert asp.render(f) == text
+    res = convert_as(f, "ux150", "bx100l", "exact", when=WHEN)
+    assert "joint points: 2 converted" in res.header[2]
+    out = asp.parse_as(res.text)
+    np.testing.assert_allclose([out.joints[n].q_deg for n in "ab"],
+                               res.points.q_target / (np.pi / 180) if res.points else [],
+                               atol=1e-6)
+    assert block.split(ending)[0] + ending + "#a " in res.text
+
+
+@pytest.mark.parametrize("text", ["", "\n\n", ".* only a comment\n", ".JOINTS\n.END\n",
+                                  ".TRANS\n; no point\n.END\n", ".REALS\nx = 1\n.END\n",
+                                  ".LANGUAGE ENGLISH\r"])
+def test_empty_programs_are_refused(text: str) -> None:
+    with pytest.raises(AsProgramError, match="empty program: expected a '.PROGRAM name") as info:
+        asp.parse_as(text, "e.as")
+    assert str(info.value).startswith("e.as: ")
+
+
+def test_long_lines_are_refused() -> None:
+    with pytest.raises(AsProgramError, match="a line of 1020 characters; expected at most 1000"):
+        asp.parse_as(_joints("#a 1 2 3 4 5 6" + " 0" * 503), "l.as")
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
+@pytest.mark.parametrize("command", ["replace", "place"])
+def test_files_that_are_not_regular_files_are_refused_at_once(
+        tmp_path: Path, command: str, capsys: pytest.CaptureFixture[str]) -> None:
+    """A FIFO (nobody writes it: reading it would hang), a character device (reading /dev/zero
+    fills memory) and a 70 MiB file (the cap is 64 MiB) are refused before any read."""
+    fifo = tmp_path / "fifo.as"
+    os.mkfifo(fifo)
+    big = tmp_path / "big.as"
+    with open(big, "wb") as f:
+        f.truncate(70 * 1024 * 1024)       # sparse: the size counts, nothing is read
+    cases = [(fifo, "a FIFO, device or socket; expected a regular file"),
+             (Path("/dev/zero"), "a FIFO, device or socket; expected a regular file"),
+             (big, f"{70 * 1024 * 1024} bytes; expected a regular file of at most 67108864")]
+    for path, words in cases:
+        with pytest.raises(AsProgramError, match=words):
+            asp.read_as(path)
+        args = ([command, str(path), "-o", str(tmp_path / "out.as")] if command == "replace"
+                else [command, str(path)])
+        assert main(args) in (1, 2)
+        assert words.split(";")[0] in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["big.as", "fifo.as"]
+
+
+def test_a_base_offset_that_overflows_is_refused_before_writing(tmp_path: Path) -> None:
+    """A base offset of 1e308 m moves the transformation points to inf: refused, nothing
+    written."""
+    with pytest.raises(InputError, match=r"finite X Y Z within \+-1e\+06 mm") as info:
+        convert_as(asp.parse_as(CELL), "ux150", "bx100l", "exact",
+                   base_offset=[1e308, 0, 0, 0, 0, 0])
+    assert info.value.argument == "base_offset"
+    with pytest.raises(InputError, match="finite new values for point 'at_a'"):
+        asp.render(asp.parse_as(CELL), trans={"at_a": [np.inf, 0, 0, 0, 0, 0]})
+    src = tmp_path / "cell.as"
+    src.write_text(CELL)
+    assert main(["replace", str(src), "--mode", "exact", "-o", str(tmp_path / "o.as"),
+                 "--base-offset", "1.7e308", "1.7e308", "0", "0", "0", "45"]) == 2
+    assert list(tmp_path.iterdir()) == [src]
+
+
+# -- what the outputs embed is escaped ---------------------------------------------------------
+_HOSTILE = "#a[<b>x</b>$\\x{$\x1b[2J\x07]"
+
+
+def _hostile_program() -> str:
+    return (f".PROGRAM main()\nJMOVE #p1\nJMOVE {_HOSTILE}\nJMOVE #p1\n.END\n.JOINTS\n"
+            "#p1 7.2057 10.44 -50 0 -40 0\n"
+            f"{_HOSTILE} 17.2 100.44 -50 0 -40 0\n.END\n")   # J2 beyond the UX150's limit
+
+
+@pytest.mark.parametrize("name", ["cell\n.PROGRAM evil()\n.as", "cell\r.END\r.as",
+                                  "cell\u2028x\x1b[31m.as"])
+def test_file_names_cannot_break_the_header(tmp_path: Path, name: str) -> None:
+    """A file name with line breaks is escaped in the header: it adds no line, no program."""
+    src = tmp_path / name
+    src.write_text(CELL)
+    res = convert_as(asp.read_as(src), "ux150", "bx100l", "exact", when=WHEN)
+    out = asp.parse_as(res.text)
+    assert list(out.programs) == ["main", "sub1"] and out.header == len(res.header)
+    assert res.header[1].startswith("from: cell\\x") or res.header[1].startswith("from: cell\\u")
+    assert all(ln.isprintable() for ln in res.header)
+    plain = convert_as(asp.parse_as(CELL, "cell.as"), "ux150", "bx100l", "exact", when=WHEN)
+    got, expected = res.text.split("\n"), plain.text.split("\n")
+    assert got[:1] + got[2:] == expected[:1] + expected[2:]     # only the "from:" line differs
+
+
+def test_point_names_are_escaped_in_the_header_report_terminal_and_plot(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    src = tmp_path / "hostile.as"
+    src.write_text(_hostile_program())
+    out, rep = tmp_path / "out.as", tmp_path / "r.md"
+    assert main(["replace", str(src), "--mode", "exact", "-o", str(out),
+                 "--report", str(rep)]) == 0
+    printed = capsys.readouterr().out
+    assert "\x1b" not in printed and "\x07" not in printed and "\\x1b[2J\\x07" in printed
+    assert "source-limit JT2" in printed and "1 flagged" in printed
+    text = out.read_text()
+    assert asp.parse_as(text).header == text.count(asp.HEADER_MARK)
+    header = [ln for ln in text.splitlines() if ln.startswith(asp.HEADER_MARK)]
+    assert all(ln.isprintable() for ln in header)
+    report = rep.read_text()
+    fence, header_block, prose = report.split("```")[0], report.split("```")[1], \
+        "".join(report.split("```")[2:])
+    assert "\\x1b[2J\\x07" in header_block                  # literal in the code block
+    for part in (fence, prose):
+        assert "<b>" not in part and "\x1b" not in part and "\x07" not in part
+        assert "$" not in part.replace("\\$", "")           # no unescaped math delimiter
+    assert "&lt;b>" in prose
+    assert (tmp_path / "r_segments.png").stat().st_size > 1000   # mathtext would fail here
+
+
+def test_plot_text_draws_names_as_written() -> None:
+    from matplotlib.figure import Figure
+    from matplotlib.text import Text
+
+    from pa10ctl.support.text import plot_text
+
+    fig = Figure()
+    for name in ("$\\x{$", "a$b$c", "\\$x$", "$\\frac{1}{0}$"):
+        t = Text(0, 0, plot_text(name), figure=fig)
+        assert not t._preprocess_math(t.get_text())[1]          # not mathtext
+        assert t._preprocess_math(t.get_text())[0] == name      # drawn as written
+        fig.text(0, 0, plot_text(name))
+    fig.canvas.draw() if hasattr(fig.canvas, "draw") else None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -13,6 +14,7 @@ import pytest
 from pa10ctl import replacement as programs
 from pa10ctl.cli import main
 from pa10ctl.errors import InputError, ProgramError
+from pa10ctl.model import load
 from pa10ctl.poses import pose_to_matrix
 from pa10ctl.robots import bx100l, ux150
 
@@ -192,9 +194,35 @@ def test_joint_limit_and_singular_steps_are_flagged() -> None:
     conv = programs.convert(q * DEG, "bx100l", "bx100l", "exact")
     assert conv.status[0].startswith("ok")
     assert conv.status[1].startswith("near-singular")
-    assert conv.status[2].startswith("joint-limit JT1")
-    assert not programs.convert(q * DEG, "bx100l", "bx100l", "exact",
-                                check_limits=False).status[2].startswith("joint-limit")
+    # 170 deg is outside the BX100L's own JT1 limit: the source cannot run it either
+    assert conv.status[2].startswith("source-limit JT1 joint-limit JT1 (")
+    assert programs.convert(q * DEG, "bx100l", "bx100l", "exact",
+                            check_limits=False).status[2].startswith("ok")
+
+
+@pytest.mark.parametrize("fmt", ["csv", "as"])
+def test_points_outside_the_source_robots_own_limits_are_flagged(tmp_path: Path, fmt: str
+                                                                  ) -> None:
+    """UX150 J2 = 100.44 deg against its own 80 deg limit: flagged in both formats, counted."""
+    q = [[7.2057, 100.44, -50.0, 0.0, -40.0, 0.0], [7.2057, 10.44, -50.0, 0.0, -40.0, 0.0]]
+    lower, upper = load("ux150").lower, load("ux150").upper
+    assert not lower[1] <= q[0][1] * DEG <= upper[1] and lower[1] <= q[1][1] * DEG <= upper[1]
+    if fmt == "csv":
+        conv = programs.convert(np.array(q) * DEG, "ux150", "bx100l", "exact")
+        statuses = conv.status
+        assert programs.summarize(conv).flagged == (f"step 1: {conv.status[0]}",)
+    else:
+        from pa10ctl.replacement.as_conversion import convert_as
+        from pa10ctl.replacement.as_program import parse_as
+
+        text = (".PROGRAM p()\nJMOVE #a\nJMOVE #b\n.END\n.JOINTS\n"
+                + "".join(f"#{n} " + " ".join(f"{v:g}" for v in row) + "\n"
+                          for n, row in zip("ab", q, strict=True)) + ".END\n")
+        res = convert_as(parse_as(text, "p.as"), "ux150", "bx100l", "exact")
+        assert res.points is not None
+        statuses = res.points.status
+        assert "1 flagged" in res.header[2] and "#a: source-limit JT2" in res.header[3]
+    assert statuses[0].startswith("source-limit JT2 ") and statuses[1].startswith("ok")
 
 
 def test_duplicate_poses_convert_identically() -> None:
@@ -288,8 +316,8 @@ def _flagged_program(rng: np.random.Generator, n: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize(("source", "target", "mode", "flags"), [
-    ("ux150", "bx100l", "thesis", {"joint-limit JT1", "joint-limit JT2"}),
-    ("bx100l", "ux150", "exact", {"joint-limit JT1", "unreachable"})])
+    ("ux150", "bx100l", "thesis", {"source-limit JT1", "joint-limit JT1", "joint-limit JT2"}),
+    ("bx100l", "ux150", "exact", {"source-limit JT1", "joint-limit JT1", "unreachable"})])
 def test_streamed_conversion_equals_the_one_shot_conversion(  # type: ignore[no-untyped-def]
         tmp_path: Path, source: str, target: str, mode: str, flags: set[str], rng,
         load_robot) -> None:
@@ -307,7 +335,8 @@ def test_streamed_conversion_equals_the_one_shot_conversion(  # type: ignore[no-
     assert streamed.summary == one.summary
     s = one.summary
     assert s.steps == 37 and 0 < s.ok < 37
-    assert flags <= {line.split(": ")[1].split(" (")[0] for line in s.flagged}
+    assert flags <= {flag for line in s.flagged for flag in re.findall(
+        r"source-limit JT\d|joint-limit JT\d|unreachable", line.split(": ")[1])}
     assert (tmp_path / "two.csv").read_bytes() == (tmp_path / "one.csv").read_bytes()
     report = (tmp_path / "two.md").read_text(encoding="utf-8")
     assert report == (tmp_path / "one.md").read_text(encoding="utf-8").replace("one_", "two_")

@@ -65,7 +65,8 @@ def _replace_as(args: argparse.Namespace, options: dict[str, Any]) -> int:
     if args.html:
         check = pick_segment(res, args.segment)
         overlay = write_segment_html(res, check, args.html)
-        pages.append(f"wrote {args.html}: {check.label} with both robots (largest TCP distance "
+        label = terminal_text(check.label)
+        pages.append(f"wrote {args.html}: {label} with both robots (largest TCP distance "
                      f"{overlay.max_deviation * 1000:.4g} mm)")
     summary = {"output": str(args.output), "report": args.report, "header": list(res.header),
                "segments_failed": [f"{c.label}: {c.reason}" for c in res.failed],

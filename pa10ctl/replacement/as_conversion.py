@@ -38,7 +38,7 @@ from pa10ctl.errors import InputError
 from pa10ctl.model import as_robot
 from pa10ctl.poses import matrix_to_pose, pose_to_matrix
 from pa10ctl.replacement import segments as seg
-from pa10ctl.replacement.as_program import AsFile, Motion, read_as, render
+from pa10ctl.replacement.as_program import MAX_POSITION_MM, AsFile, Motion, read_as, render
 from pa10ctl.replacement.conversion import (
     Conversion,
     Mode,
@@ -49,6 +49,7 @@ from pa10ctl.replacement.conversion import (
     convert,
 )
 from pa10ctl.support.arrays import Array
+from pa10ctl.support.text import line_text, markdown_text
 
 __all__ = ["SegmentCheck", "AsConversion", "convert_as", "segment_table"]
 
@@ -102,7 +103,9 @@ class AsConversion:
         joints: new joint values [deg] by lower-case name (reachable points only).
         trans: moved ``X Y Z O A T`` [mm, deg] by lower-case name (empty: kept).
         segments: every motion of every program.
-        header: the header lines written; text: the converted file's text.
+        header: the header lines written (names in them escaped by
+            :func:`pa10ctl.support.text.line_text`, safe to print); text: the converted file's
+            text.
     """
 
     asfile: AsFile
@@ -339,6 +342,21 @@ def convert_as(
                              f"{r.name} with {r.nq} joints")
     B = _transform(base_offset, "base_offset")
     T_tool = _transform(tool, "tool")
+    # transformation points first: a base offset that moves them out of range is refused
+    # before any work
+    new_trans: dict[str, Array] = {}
+    if B is not None:
+        Binv = np.linalg.inv(B)
+        for n, p in af.trans.items():
+            with np.errstate(over="ignore", invalid="ignore"):
+                moved = _oat_values(Binv @ _oat_matrix(p.xyzoat))
+            if not (np.all(np.isfinite(moved)) and np.all(np.abs(moved[:3]) <= MAX_POSITION_MM)):
+                raise InputError("base_offset", "a base offset that moves every "
+                                 "transformation point to finite X Y Z within "
+                                 f"+-{MAX_POSITION_MM:g} mm",
+                                 f"point '{p.name}' moved to "
+                                 + " ".join(f"{v:.6g}" for v in moved))
+            new_trans[n] = moved
     names = tuple(af.joints)
     conv: Conversion | None = None
     joint_old: dict[str, Array] = {}
@@ -348,16 +366,12 @@ def convert_as(
         q_deg = np.array([af.joints[n].q_deg for n in names])
         conv = convert(q_deg * DEG, ra, rb, mode, branch=branch, base_offset=B, tool=T_tool,
                        check_limits=check_limits)
+        reachable = conv.reachable           # a property: computed once, not once per point
         for i, n in enumerate(names):
             joint_old[n] = q_deg[i] * DEG
             joint_new[n] = conv.q_target[i]
-            if conv.reachable[i]:
+            if reachable[i]:
                 new_deg[n] = conv.q_target[i] / DEG
-    new_trans: dict[str, Array] = {}
-    if B is not None:
-        Binv = np.linalg.inv(B)
-        for n, p in af.trans.items():
-            new_trans[n] = _oat_values(Binv @ _oat_matrix(p.xyzoat))
     ka, kb = seg.robot_kinematics(ra), seg.robot_kinematics(rb)
     tool_default = T_tool if T_tool is not None else _own_tool(ra)
     checks = _check_segments(af, ka, kb, joint_old, joint_new,
@@ -384,7 +398,8 @@ def _header(af: AsFile, conv: Conversion | None, names: tuple[str, ...],
     frame = conv.frame if conv is not None else "-"
     lines = [f"replace: {src} -> {dst}, mode {mode} (matched frame {frame}), {stamp}",
              f"from: {Path(af.file).name}"]
-    flagged = [] if conv is None else [i for i, ok in enumerate(conv.ok) if not ok]
+    flagged = [] if conv is None else np.flatnonzero(~conv.ok).tolist()
+    reachable = None if conv is None else conv.reachable
     lines.append(f"joint points: {len(names)} converted, {len(flagged)} flagged; "
                  f"transformation points: {len(af.trans)} "
                  + ("moved by the base offset (as for BASE NULL)" if new_trans else "kept"))
@@ -392,8 +407,8 @@ def _header(af: AsFile, conv: Conversion | None, names: tuple[str, ...],
                          for p in af.programs.values() for s in p.statements):
         lines.append("note: a program sets BASE; the moved points assume BASE NULL")
     for i in flagged:
-        assert conv is not None
-        kept = "; old values kept" if not conv.reachable[i] else ""
+        assert conv is not None and reachable is not None
+        kept = "; old values kept" if not reachable[i] else ""
         lines.append(f"  #{af.joints[names[i]].name}: {conv.status[i]}{kept}")
     failed = [c for c in checks if c.status == "failed"]
     n_ok = sum(c.status == "ok" for c in checks)
@@ -401,7 +416,7 @@ def _header(af: AsFile, conv: Conversion | None, names: tuple[str, ...],
                  f"tolerance {tolerance * 1000:.4g} mm), {len(failed)} failed, "
                  f"{len(checks) - n_ok - len(failed)} not checked")
     lines += [f"  {c.label}: {c.reason}" for c in failed]
-    return lines
+    return [line_text(ln) for ln in lines]   # names from the file and the descriptions
 
 
 def segment_table(checks: Sequence[SegmentCheck]) -> str:
@@ -414,6 +429,7 @@ def segment_table(checks: Sequence[SegmentCheck]) -> str:
         sig = f"{c.linear.sigma_min:.4g}" if c.linear else "-"
         mar = (f"{c.linear.worst_margin / DEG:.4g} ({c.linear.worst_joint})" if c.linear
                else "-")
-        rows.append(f"| {c.program} | {c.line} | {c.kind} {c.start} -> {c.end} | {c.status} | "
-                    f"{dist} | {sig} | {mar} | {c.reason or ''} |")
+        rows.append(f"| {markdown_text(c.program)} | {c.line} | "
+                    f"{markdown_text(f'{c.kind} {c.start} -> {c.end}')} | {c.status} | "
+                    f"{dist} | {sig} | {markdown_text(mar)} | {markdown_text(c.reason or '')} |")
     return "\n".join(rows) + "\n"

@@ -22,17 +22,30 @@ A save file is a sequence of lines:
   (``.REALS``, ``.STRINGS``, ``.ROBOTDATA1``, ...); ``.NAME value`` on one line is a one-line
   directive (``.LANGUAGE ENGLISH``); lines starting with ``.*`` are comments.
 
-Every line is kept with its text and its own line ending (``\\r\\n``, ``\\n`` or none at the
-end), so :func:`render` of an unmodified :class:`AsFile` gives the input back byte for byte.
+Every line is kept with its text and its own line ending (``\\r\\n``, ``\\n``, ``\\r`` or
+none at the end; the three are line breaks alike, wherever they are in the file), so
+:func:`render` of an unmodified :class:`AsFile` gives the input back byte for byte.
 Changes are expressed as replaced point values (:func:`render` ``joints``/``trans``), a header
 (``.* pa10ctl ...`` lines at the top) and status comment lines (``; pa10ctl: ...``) before
 instructions; header and status lines written by an earlier run are dropped when new ones are
-written, so converting twice does not pile them up.
+written, so converting twice does not pile them up. Text written into header and status lines
+is escaped with :func:`pa10ctl.support.text.line_text`, so no name can end its comment line and
+start a section; a new value that is not finite is refused, never written.
+
+The file is read through :func:`pa10ctl.support.files.read_input` (a regular file of at most
+64 MiB; a FIFO or a device is refused at once) and every line is at most
+:data:`~pa10ctl.replacement.program_csv.MAX_LINE_CHARS` characters long. Point values follow the
+numeric rule of the CSV programs (:func:`~pa10ctl.replacement.program_csv.parse_number`: finite
+numbers in ASCII digits; joint values and O, A, T within +-720 deg, X, Y, Z within
++-:data:`MAX_POSITION_MM`). Values are separated by
+blanks or commas, but a comma between two digits (``7,2057``) is read as a decimal comma and
+refused with a hint.
 
 Malformed input raises :class:`~pa10ctl.errors.AsProgramError` with the file, the line, the section
 and what was expected: a missing or non-numeric point value, a duplicate point or program name, a
 motion to a point defined nowhere, an unterminated section, a byte that is not UTF-8 (in a
-program, a point section or between sections; sections carried over verbatim keep such bytes).
+program, a point section or between sections; sections carried over verbatim keep such bytes), a
+file with neither a program nor a point.
 """
 
 from __future__ import annotations
@@ -45,12 +58,16 @@ from pathlib import Path
 
 import numpy as np
 
-from pa10ctl.errors import AsProgramError
+from pa10ctl.errors import AsProgramError, InputError, InputFileError
+from pa10ctl.replacement.program_csv import angle_problem, line_too_long, parse_number
 from pa10ctl.support.arrays import Array
+from pa10ctl.support.files import read_input
+from pa10ctl.support.text import line_text
 
 __all__ = [
     "Line", "JointPoint", "TransPoint", "Statement", "Motion", "AsProgram", "AsFile",
-    "parse_as", "read_as", "render", "encode", "format_value", "HEADER_MARK", "STATUS_MARK",
+    "parse_as", "read_as", "render", "encode", "format_value", "HEADER_MARK", "MAX_POSITION_MM",
+    "STATUS_MARK",
 ]
 
 #: Lines starting with this are the header a pa10ctl run wrote (dropped when rewritten).
@@ -66,6 +83,12 @@ _LABEL_RE = re.compile(r"^\s*([A-Za-z_]\w*|\d+):(?!=)")
 _MOTIONS = ("JMOVE", "LMOVE")
 _SETTINGS = ("SPEED", "ACCURACY", "TOOL", "BASE")
 _TRANS_FIELDS = ("X", "Y", "Z", "O", "A", "T")
+MAX_POSITION_MM = 1e6
+"""Largest X, Y, Z magnitude of a transformation point read or written [mm] (1 km, far beyond
+any robot cell; a written value then always fits a line of at most 1000 characters)."""
+_DECIMAL_COMMA = re.compile(r"[0-9],[0-9]")
+_DECIMAL_NUMBER = re.compile(r"[^\s,]+(?:,[0-9][^\s,]*)+")
+_BREAK = re.compile(r"\r\n|\n|\r")
 
 
 # -- data -----------------------------------------------------------------------------------------
@@ -193,10 +216,16 @@ class AsFile:
 
     @property
     def newline(self) -> str:
-        """The file's line ending (the most common one; ``"\\n"`` if none)."""
-        crlf = sum(1 for ln in self.lines if ln.ending == "\r\n")
-        lf = sum(1 for ln in self.lines if ln.ending == "\n")
-        return "\r\n" if crlf > lf else "\n"
+        """The file's line ending (the most common one, ``"\\r\\n"`` before ``"\\n"`` before
+        ``"\\r"`` on a tie; ``"\\n"`` if none)."""
+        counts = {e: 0 for e in ("\n", "\r\n", "\r")}
+        for ln in self.lines:
+            if ln.ending:
+                counts[ln.ending] += 1
+        best = max(counts.values())
+        if best == 0:
+            return "\n"
+        return next(e for e in ("\r\n", "\n", "\r") if counts[e] == best)
 
     def line(self, number: int) -> Line:
         """The line with 1-based ``number``."""
@@ -205,19 +234,15 @@ class AsFile:
 
 # -- reading --------------------------------------------------------------------------------------
 def _split_lines(text: str) -> list[Line]:
+    """The lines of ``text``, broken at ``\\r\\n``, ``\\n`` and ``\\r`` alike, each with its
+    ending."""
     out: list[Line] = []
-    start, number = 0, 1
-    n = len(text)
-    while start < n:
-        end = text.find("\n", start)
-        if end < 0:
-            out.append(Line(number, text[start:], ""))
-            break
-        if end > start and text[end - 1] == "\r":
-            out.append(Line(number, text[start:end - 1], "\r\n"))
-        else:
-            out.append(Line(number, text[start:end], "\n"))
-        start, number = end + 1, number + 1
+    start = 0
+    for m in _BREAK.finditer(text):
+        out.append(Line(len(out) + 1, text[start:m.start()], m.group()))
+        start = m.end()
+    if start < len(text):
+        out.append(Line(len(out) + 1, text[start:], ""))
     return out
 
 
@@ -277,16 +302,26 @@ def _parse_point(line: Line, file: str, section: str, joint: bool,
     values, spans = [], []
     for k, (tok, a, b) in enumerate(tokens[1:]):
         what = (f"j{k + 1}" if joint else _TRANS_FIELDS[k]) if k < _N_JOINTS else f"e{k - 5}"
+        if _DECIMAL_COMMA.match(text, b - 1) is not None:
+            found = _DECIMAL_NUMBER.match(text, a)
+            raise AsProgramError(file, line.number, section, what,
+                                 f"{kind} '{tokens[0][0]}': {what}: found "
+                                 f"'{found.group() if found else tok}', a comma between two "
+                                 "digits (a decimal comma?); expected '.' as the decimal "
+                                 "separator and blanks (or a comma and a blank) between values")
         try:
-            v = float(tok)
-        except ValueError:
+            v = parse_number(tok, "or blanks between values")
+        except ValueError as exc:
+            reason = str(exc).replace("number,", f"number for {what},", 1)
             raise AsProgramError(file, line.number, section, what,
-                                 f"{kind} '{tokens[0][0]}': expected a number for {what}, found "
-                                 f"{tok!r}") from None
-        if not math.isfinite(v):
+                                 f"{kind} '{tokens[0][0]}': {reason}") from None
+        angle = k < _N_JOINTS and (joint or k >= 3)
+        problem = angle_problem(v, "a joint angle" if joint else "an angle") if angle else None
+        if k < 3 and not joint and abs(v) > MAX_POSITION_MM:
+            problem = f"expected a position within +-{MAX_POSITION_MM:g} mm, found {v:.6g}"
+        if problem is not None:
             raise AsProgramError(file, line.number, section, what,
-                                 f"{kind} '{tokens[0][0]}': expected a finite number for {what}, "
-                                 f"found {tok!r}")
+                                 f"{kind} '{tokens[0][0]}': {what}: {problem}")
         values.append(v)
         spans.append((a, b))
     if len(values) < _N_JOINTS:
@@ -353,17 +388,24 @@ def parse_as(text: str, file: str = "<string>") -> AsFile:
     """Parse the text of an AS save file (see the module docstring).
 
     Raises:
-        AsProgramError: a malformed point line, a duplicate point or program, a motion to a
-            point defined nowhere, a section without ``.END``, an ``.END`` without a section.
+        AsProgramError: a line longer than
+            :data:`~pa10ctl.replacement.program_csv.MAX_LINE_CHARS`, a malformed point line, a
+            duplicate point or program, a motion to a point defined nowhere, a section without
+            ``.END``, an ``.END`` without a section, a file with neither a program nor a point.
     """
     bom = text.startswith("\ufeff")
     lines = _split_lines(text[1:] if bom else text)
+    for line in lines:
+        problem = line_too_long(line.text, "an AS statement, point or section line")
+        if problem is not None:
+            raise AsProgramError(file, line.number, None, None, problem)
     header = 0
     while header < len(lines) and lines[header].text.startswith(HEADER_MARK):
         header += 1
     joints: dict[str, JointPoint] = {}
     trans: dict[str, TransPoint] = {}
     programs: dict[str, AsProgram] = {}
+    program_keys: dict[str, str] = {}   # lower-case name -> name
     runtime: set[str] = set()
     sections: list[tuple[str, str, int, int]] = []
     open_kind: str | None = None
@@ -392,8 +434,8 @@ def parse_as(text: str, file: str = "<string>") -> AsFile:
                     raise AsProgramError(file, line.number, None, "name",
                                          "expected '.PROGRAM name(arguments)'")
                 prog_name, prog_args = pm.group(1), pm.group(2) or ""
-                if prog_name.lower() in (p.lower() for p in programs):
-                    first = programs[next(p for p in programs if p.lower() == prog_name.lower())]
+                if prog_name.lower() in program_keys:
+                    first = programs[program_keys[prog_name.lower()]]
                     raise AsProgramError(file, line.number, None, "name",
                                          f"program '{prog_name}' is defined twice (first at line "
                                          f"{first.start}): expected unique program names")
@@ -409,6 +451,7 @@ def parse_as(text: str, file: str = "<string>") -> AsFile:
             if open_kind == "program":
                 programs[prog_name] = AsProgram(prog_name, prog_args, open_line, line.number,
                                                 tuple(statements))
+                program_keys[prog_name.lower()] = prog_name
             sections.append((open_kind, open_title, open_line, line.number))
             open_kind = None
             continue
@@ -442,6 +485,10 @@ def parse_as(text: str, file: str = "<string>") -> AsFile:
     if open_kind is not None:
         raise AsProgramError(file, open_line, open_title, None,
                              "section is not closed: expected '.END' before the end of the file")
+    if not programs and not joints and not trans:
+        raise AsProgramError(file, None, None, None,
+                             "empty program: expected a '.PROGRAM name()' ... '.END' block or "
+                             "points in '.JOINTS' / '.TRANS' sections")
 
     for prog in programs.values():
         for st in prog.statements:
@@ -461,24 +508,24 @@ def parse_as(text: str, file: str = "<string>") -> AsFile:
 def read_as(path: str | Path) -> AsFile:
     """Read and parse an AS save file (see :func:`parse_as`).
 
-    The bytes are decoded as UTF-8; bytes that are not (a Shift-JIS title in a ``.STORAGE``
-    section, for instance) are accepted in the sections carried over verbatim and written back as
-    they were (:func:`encode`); anywhere else they are refused.
+    The file is read by :func:`pa10ctl.support.files.read_input`: a regular file of at most
+    :data:`~pa10ctl.support.files.DEFAULT_MAX_INPUT_BYTES` (64 MiB); a FIFO, a device or a
+    folder is refused without reading. The bytes are decoded as UTF-8; bytes that are not (a
+    Shift-JIS title in a ``.STORAGE`` section, for instance) are accepted in the sections carried
+    over verbatim and written back as they were (:func:`encode`); anywhere else they are refused.
 
     Raises:
-        AsProgramError: the file is missing, unreadable, has a byte that is not UTF-8 in a
-            program, a point section or between sections (line and column named), or is
-            malformed.
+        InputError: ``path`` is empty.
+        AsProgramError: the file is missing, not a regular file, too large, unreadable, has a
+            byte that is not UTF-8 in a program, a point section or between sections (line and
+            column named), or is malformed.
     """
-    p = Path(path)
     try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise AsProgramError(str(p), None, None, None, "file not found") from None
-    except OSError as exc:
-        raise AsProgramError(str(p), None, None, None,
-                             f"cannot be read: {exc.strerror or exc}") from None
-    return parse_as(raw.decode("utf-8", "surrogateescape"), str(p))
+        raw = read_input(path, "program")
+    except InputFileError as exc:
+        raise AsProgramError(str(path), None, None, None,
+                             f"{exc.reason}; expected {exc.expected}") from None
+    return parse_as(raw.decode("utf-8", "surrogateescape"), str(Path(path)))
 
 
 def encode(text: str) -> bytes:
@@ -532,25 +579,35 @@ def render(
             numbers; when given, earlier status lines are dropped.
         tolerance: a value that changed by at most this [deg or mm] keeps its original text.
 
-    With no changes the result equals the input text, byte for byte.
+    Header and status text is written through :func:`pa10ctl.support.text.line_text` (a line
+    break in a name cannot start a new line). With no changes the result equals the input text,
+    byte for byte.
+
+    Raises:
+        InputError: a new value is not finite (nothing is written).
     """
     nl = asfile.newline
     out: list[str] = ["\ufeff"] if asfile.bom else []
     if header is not None:
-        out += [f"{HEADER_MARK} {h}".rstrip() + nl for h in header]
+        out += [f"{HEADER_MARK} {line_text(h)}".rstrip() + nl for h in header]
     by_line: dict[int, str] = {}
-    for table, changes in ((asfile.joints, joints), (asfile.trans, trans)):
+    for what, table, changes in (("joints", asfile.joints, joints),
+                                 ("trans", asfile.trans, trans)):
         for key, values in (changes or {}).items():
             point = table[key]
-            by_line[point.line] = _replace_values(asfile.line(point.line), point,
-                                                  [float(v) for v in values], tolerance)
+            new = [float(v) for v in values]
+            if not all(math.isfinite(v) for v in new):
+                raise InputError(what, f"finite new values for point '{point.name}'",
+                                 ", ".join(f"{v:.6g}" for v in new))
+            by_line[point.line] = _replace_values(asfile.line(point.line), point, new,
+                                                  tolerance)
     for ln in asfile.lines[asfile.header if header is not None else 0:]:
         if status is not None:
             if ln.text.lstrip().startswith(STATUS_MARK):
                 continue
             for note in status.get(ln.number, ()):
                 indent = ln.text[: len(ln.text) - len(ln.text.lstrip())]
-                out.append(f"{indent}{STATUS_MARK} {note}{ln.ending or nl}")
+                out.append(f"{indent}{STATUS_MARK} {line_text(note)}{ln.ending or nl}")
         out.append(by_line.get(ln.number, ln.text) + ln.ending)
     return "".join(out)
 

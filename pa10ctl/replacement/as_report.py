@@ -17,11 +17,12 @@ from pa10ctl.replacement.as_conversion import (
     convert_as,
     segment_table,
 )
-from pa10ctl.replacement.as_program import encode, read_as
+from pa10ctl.replacement.as_program import HEADER_MARK, encode, read_as
 from pa10ctl.replacement.conversion import Mode
 from pa10ctl.replacement.report import deviation_report
 from pa10ctl.support.arrays import Array
 from pa10ctl.support.files import write_output
+from pa10ctl.support.text import line_text, markdown_code, markdown_text, plot_text
 
 __all__ = ["as_report", "segments_figure", "write_as_report", "replace_as", "segment_paths",
            "write_segment_html", "pick_segment", "WORST"]
@@ -41,10 +42,12 @@ def _worst(checks: tuple[SegmentCheck, ...]) -> tuple[list[SegmentCheck], list[S
 
 def as_report(result: AsConversion, plot: str | None = None) -> str:
     """The report text; ``plot`` is the file name of the worst-segments PNG to link."""
-    lines = [f"# AS program conversion {result.source} -> {result.target}", "",
-             "```", *[f".* pa10ctl {h}" for h in result.header], "```", ""]
+    lines = [f"# AS program conversion {markdown_text(result.source)} -> "
+             f"{markdown_text(result.target)}", "",
+             markdown_code("\n".join(f"{HEADER_MARK} {line_text(h)}" for h in result.header)),
+             ""]
     if result.points is not None:
-        names = ", ".join(f"{i + 1} = #{result.asfile.joints[n].name}"
+        names = ", ".join(f"{i + 1} = {markdown_text('#' + result.asfile.joints[n].name)}"
                           for i, n in enumerate(result.point_names))
         lines += [deviation_report(result.points, "Joint points").replace(
             "# Joint points", "## Joint points", 1), f"Steps are the joint points: {names}.", ""]
@@ -69,17 +72,17 @@ def segments_figure(result: AsConversion):  # type: ignore[no-untyped-def]
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
     for c in joint:
         assert c.joint is not None
-        axes[0].plot(c.joint.s, c.joint.distance * 1000.0, label=c.label)
+        axes[0].plot(c.joint.s, c.joint.distance * 1000.0, label=plot_text(c.label))
     if joint:
         axes[0].axhline(joint[0].joint.tolerance * 1000.0 if joint[0].joint else 0.0,
                         color="k", ls=":", lw=0.8, label="tolerance")
     axes[0].set(xlabel="s [-]", ylabel="TCP distance [mm]", title="worst JMOVE segments")
     for c in linear:
         assert c.linear is not None
-        axes[1].plot(c.linear.s, c.linear.sigma, label=c.label)
+        axes[1].plot(c.linear.s, c.linear.sigma, label=plot_text(c.label))
         lo, up = result_limits(result)
         m = np.min(np.minimum(c.linear.q - lo, up - c.linear.q), axis=1)
-        axes[2].plot(c.linear.s, np.degrees(m), label=c.label)
+        axes[2].plot(c.linear.s, np.degrees(m), label=plot_text(c.label))
     axes[1].set(xlabel="s [-]", ylabel="sigma_min [-]", title="worst LMOVE segments")
     axes[2].set(xlabel="s [-]", ylabel="joint-limit margin [deg]", title="worst LMOVE margins")
     for ax in axes:

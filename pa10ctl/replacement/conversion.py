@@ -130,7 +130,8 @@ class Conversion:
             thesis' RPY convention (R about Z, P about Y, Y about X) of the matched frame.
         deviation: ``pose_target - pose_source`` (angles wrapped to (-pi, pi]).
         position_error: ``(N,)`` |dp| [m]; rotation_error: ``(N,)`` geodesic angle [rad].
-        status: per step, ``"ok"``, ``"unreachable"``, ``"joint-limit JTn"`` and/or
+        status: per step, ``"ok"``, ``"unreachable"``, ``"source-limit JTn"`` (the step is
+            outside the source robot's own limits), ``"joint-limit JTn"`` (the target's) and/or
             ``"near-singular"``, with the chosen branch in parentheses.
         branch: per step, the chosen branch name.
         mode, source, target: as given (robot names); frame: the matched frame (``"5B"`` or
@@ -208,7 +209,8 @@ def convert(
         tool: tool transform flange -> TCP used on both robots (exact mode); default: each
             robot's own declared tool.
         singular_tol: flag steps within this angle of a wrist or arm singularity [rad].
-        check_limits: flag steps outside the target's joint limits.
+        check_limits: flag steps outside the source's own joint limits (a program its robot
+            cannot run) and steps outside the target's.
         closed_forms: use the UX150/BX100L closed forms when the robots have them (``False``:
             Pinocchio FK and the numeric inverse, as for any other robot; exact mode only).
 
@@ -332,14 +334,16 @@ def convert(
     rot_err[nan] = np.nan
     singular = (wrist_sin < np.sin(singular_tol)) | (margin < np.sin(singular_tol) ** 2)
     limit_joint = _limit_violations(rb, qb) if check_limits else [None] * N
+    source_joint = _limit_violations(ra, qa) if check_limits else [None] * N
     status, chosen_names = [], []
     for i in range(N):
         name = labels[int(chosen[i])]
         chosen_names.append(name)
+        source_flag = "" if source_joint[i] is None else f"source-limit {source_joint[i]} "
         if not reachable[i]:
-            status.append(f"unreachable ({name})")
+            status.append(f"{source_flag}unreachable ({name})")
             continue
-        flags = []
+        flags = [source_flag.strip()] if source_flag else []
         if limit_joint[i] is not None:
             flags.append(f"joint-limit {limit_joint[i]}")
         if singular[i]:

@@ -13,6 +13,7 @@ import numpy as np
 
 from pa10ctl.plots import pyplot
 from pa10ctl.replacement.conversion import Conversion
+from pa10ctl.support.text import plot_text
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -59,7 +60,7 @@ def deviation_figure(conv: Conversion) -> Figure:
     if not many:
         ax2.set_xticks(x, [str(s) for s in steps])
     ax2.set_xlabel("program step (grey: flagged unreachable)")
-    fig.suptitle(f"TCP deviation {conv.source} -> {conv.target} (mode {conv.mode}, "
-                 f"frame {conv.frame})")
+    fig.suptitle(plot_text(f"TCP deviation {conv.source} -> {conv.target} (mode {conv.mode}, "
+                           f"frame {conv.frame})"))
     fig.tight_layout()
     return fig

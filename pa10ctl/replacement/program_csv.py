@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +25,8 @@ from pa10ctl.support.arrays import DEG, Array
 from pa10ctl.support.files import open_input, read_input, write_output
 
 __all__ = ["COLUMNS", "MAX_ANGLE_DEG", "MAX_LINE_CHARS", "MAX_STEP", "MAX_STREAMED_PROGRAM_BYTES",
-           "Program", "iter_program", "parse_program", "read_program", "write_program"]
+           "Program", "angle_problem", "decimal_comma_hint", "iter_program", "line_too_long",
+           "parse_number", "parse_program", "read_program", "write_program"]
 
 COLUMNS = ("step", "j1", "j2", "j3", "j4", "j5", "j6")
 MAX_LINE_CHARS = 1000
@@ -57,9 +59,59 @@ class Program:
         return len(self.steps)
 
 
-def _decimal_comma_hint(text: str) -> str:
-    return " (decimal comma? use '.' as the decimal separator and ',' between cells)" \
+def decimal_comma_hint(text: str, between: str = "between cells") -> str:
+    """The hint added to a refused number that holds a comma or a semicolon (a decimal-comma
+    locale), else ``""``; ``between``: what separates the values in the format."""
+    return f" (decimal comma? use '.' as the decimal separator and ',' {between})" \
         if "," in text or ";" in text else ""
+
+
+_ASCII_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+
+
+def parse_number(token: str, between: str = "between cells") -> float:
+    """The value of one number of a program (a CSV cell, an AS point value).
+
+    The one numeric rule of the program readers: a finite decimal number written with the ASCII
+    digits ``0-9``, an optional sign, ``.`` and an exponent (``12.5``, ``-3e-2``). Refused:
+    text, ``nan``/``inf`` and numbers beyond the float range (``1e400``), other scripts' digits
+    and ``_`` groupings that :class:`float` would accept (``'١٢'``, ``'1_0'``), a decimal comma
+    (with a hint naming the separator of the format, ``between``).
+
+    Raises:
+        ValueError: the reason, ``"expected a number, found 'x'"`` (the caller adds where).
+    """
+    text = token.strip()
+    if _ASCII_NUMBER.fullmatch(text) is None:
+        try:
+            value = float(text)
+        except ValueError:
+            raise ValueError(f"expected a number, found {token!r}"
+                             f"{decimal_comma_hint(token, between)}") from None
+        if math.isfinite(value):
+            raise ValueError(f"expected a number in ASCII digits 0-9 with '.' as the decimal "
+                             f"separator, found {token!r}")
+        raise ValueError(f"expected a finite number, found {token!r}")
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(f"expected a finite number, found {token!r}")
+    return value
+
+
+def angle_problem(value_deg: float, what: str = "a joint angle") -> str | None:
+    """Why an angle [deg] is refused (beyond +-:data:`MAX_ANGLE_DEG`), or ``None``."""
+    if abs(value_deg) > MAX_ANGLE_DEG:
+        return f"expected {what} within +-{MAX_ANGLE_DEG:g} deg, found {value_deg:.6g}"
+    return None
+
+
+def line_too_long(line: str, what: str) -> str | None:
+    """Why a line is refused (longer than :data:`MAX_LINE_CHARS`), or ``None``; ``what``: what
+    a line holds, for the message."""
+    if len(line) > MAX_LINE_CHARS:
+        return (f"a line of {len(line)} characters; expected at most {MAX_LINE_CHARS} "
+                f"({what})")
+    return None
 
 
 _BOM_MESSAGE = ("the file starts with a UTF-8 byte-order mark (Excel 'CSV UTF-8'); save it as "
@@ -72,9 +124,9 @@ def _content(lines: _Lines, file: str) -> _Lines:
     length."""
     kept = [(n, ln) for n, ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
     for line_no, line in kept:
-        if len(line) > MAX_LINE_CHARS:
-            raise ProgramError(file, line_no, None, f"a line of {len(line)} characters; expected "
-                               f"at most {MAX_LINE_CHARS} (a step number and the joint angles)")
+        problem = line_too_long(line, "a step number and the joint angles")
+        if problem is not None:
+            raise ProgramError(file, line_no, None, problem)
     return kept
 
 
@@ -115,18 +167,13 @@ def _rows(lines: _Lines, order: list[int], width: int, file: str,
         if len(cells) != width:
             raise ProgramError(file, line_no, None,
                                f"expected {width} cells, found {len(cells)}"
-                               f"{_decimal_comma_hint(line) if len(cells) > width else ''}")
+                               f"{decimal_comma_hint(line) if len(cells) > width else ''}")
         for c, idx in enumerate(order):
             cell = cells[idx].strip()
             try:
-                value = float(cell)
-            except ValueError:
-                raise ProgramError(file, line_no, COLUMNS[c],
-                                   f"expected a number, found {cell!r}"
-                                   f"{_decimal_comma_hint(cell)}") from None
-            if not math.isfinite(value):
-                raise ProgramError(file, line_no, COLUMNS[c],
-                                   f"expected a finite number, found {cell!r}")
+                value = parse_number(cell)
+            except ValueError as exc:
+                raise ProgramError(file, line_no, COLUMNS[c], str(exc)) from None
             if c == 0 and value != int(value):
                 raise ProgramError(file, line_no, "step", f"expected an integer, found {cell!r}")
             rows[r, c] = value
@@ -176,16 +223,15 @@ def _checked(rows: Array, line_numbers: list[int], file: str, previous: int | No
     if big.size:
         i, j = (int(x) for x in big[0])
         raise ProgramError(file, line_numbers[i], COLUMNS[j + 1],
-                           f"expected a joint angle within +-{MAX_ANGLE_DEG:g} deg, found "
-                           f"{angles[i, j]:.6g}")
+                           str(angle_problem(float(angles[i, j]))))
     return Program(steps.astype(np.int64), angles * DEG, file)
 
 
 def _parse_fast(lines: _Lines, order: list[int], width: int) -> Array | None:
     """All cells at once when the lines are clean (else ``None``: the checked path names the
     first bad cell)."""
-    if any('"' in ln for _, ln in lines):
-        return None
+    if any('"' in ln or "_" in ln or not ln.isascii() for _, ln in lines):
+        return None  # quotes, '_' groupings and other scripts' digits: parse_number decides
     cells = [ln.split(",") for _, ln in lines]
     if any(len(c) != width for c in cells):
         return None

@@ -6,12 +6,18 @@ output format gets its own escaping, applied where the text is written:
 * :func:`csv_cell`: a text cell that a spreadsheet would read as a formula (leading ``=``, ``+``,
   ``-``, ``@``, tab or carriage return) is prefixed with ``'``; the CSV writer quotes commas,
   quotes and newlines;
-* :func:`markdown_text`: Markdown syntax characters are backslash-escaped, ``&`` and ``<``
-  become entities and line breaks spaces, so a name cannot add a table cell, a link, an image,
-  code or a tag;
+* :func:`markdown_text`: Markdown syntax characters (``$``, which starts math on GitHub,
+  included) are backslash-escaped, ``&`` and ``<`` become entities, line breaks spaces and
+  other control characters ``\\x1b``-style escapes, so a name cannot add a table cell, a link,
+  an image, code, math or a tag;
 * :func:`html_text`: ``& < > " '`` become entities;
 * :func:`terminal_text`: control characters (escape sequences among them) are shown as
-  ``\\x1b``-style escapes instead of being sent to the terminal.
+  ``\\x1b``-style escapes instead of being sent to the terminal;
+* :func:`line_text`: text that must stay on one line of a generated file (a comment line of an
+  AS program): line breaks of any kind and control characters are shown as escapes
+  (``\\x0a``, ``\\u2028``), so the text cannot end its line and start another;
+* :func:`plot_text`: text drawn by Matplotlib (titles, legend labels): on one line as for
+  :func:`line_text`, with ``$`` escaped, so a name is never parsed as mathtext.
 """
 
 from __future__ import annotations
@@ -22,11 +28,14 @@ import io
 import re
 from collections.abc import Sequence
 
-__all__ = ["csv_cell", "csv_line", "html_text", "markdown_text", "terminal_text"]
+__all__ = ["csv_cell", "csv_line", "html_text", "line_text", "markdown_code", "markdown_text",
+           "plot_text", "terminal_text"]
 
 _FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
-_MARKDOWN = re.compile(r"[\\`*\[\]|~]|(?<!\w)_|_(?!\w)")
+_MARKDOWN = re.compile(r"[\\`*\[\]|~$]|(?<!\w)_|_(?!\w)")
 _CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+# every character str.splitlines() breaks at, and the other control characters (tab kept)
+_LINE_BREAKING = re.compile(r"[\x00-\x08\x0a-\x1f\x7f-\x9f\u2028\u2029]")
 
 
 def csv_cell(text: str) -> str:
@@ -46,7 +55,7 @@ def csv_line(cells: Sequence[str | float | int]) -> str:
 def markdown_text(text: str) -> str:
     """``text`` as literal Markdown (inline; no table cells, links, images, code or tags)."""
     flat = re.sub(r"[\r\n\u2028\u2029]+", " ", text)
-    flat = flat.replace("&", "&amp;").replace("<", "&lt;")
+    flat = terminal_text(flat.replace("&", "&amp;").replace("<", "&lt;"))
     return _MARKDOWN.sub(lambda m: "\\" + m.group(0), flat)
 
 
@@ -59,3 +68,26 @@ def terminal_text(text: str) -> str:
     """``text`` with control characters shown as escapes (``\\x1b``), safe to print."""
     return _CONTROL.sub(lambda m: f"\\x{ord(m.group(0)):02x}", text)
 
+
+def line_text(text: str) -> str:
+    """``text`` that cannot break its line: line breaks (``\\n``, ``\\r``, ``\\x0b``,
+    ``\\x0c``, ``\\x1c``-``\\x1e``, ``\\x85``, ``\\u2028``, ``\\u2029``) and control
+    characters shown as escapes."""
+    return _LINE_BREAKING.sub(
+        lambda m: f"\\x{ord(m.group(0)):02x}" if ord(m.group(0)) < 0x100
+        else f"\\u{ord(m.group(0)):04x}", text)
+
+
+def plot_text(text: str) -> str:
+    """``text`` for a Matplotlib text (a title, an axis or legend label) drawn as written: on
+    one line (:func:`line_text`) and with every ``$`` escaped, so no part of it is parsed as
+    mathtext (Matplotlib shows ``\\$`` as ``$``)."""
+    return line_text(text).replace("$", "\\$")
+
+
+def markdown_code(text: str, info: str = "") -> str:
+    """``text`` as a fenced Markdown code block whose fence no line of ``text`` can close (one
+    backtick more than the longest run of backticks in it, at least three)."""
+    runs = [len(r) for r in re.findall(r"`+", text)]
+    fence = "`" * max(3, max(runs, default=0) + 1)
+    return f"{fence}{info}\n{text}\n{fence}"
