@@ -544,18 +544,3 @@ def test_point_names_are_escaped_in_the_header_report_terminal_and_plot(
         assert "$" not in part.replace("\\$", "")           # no unescaped math delimiter
     assert "&lt;b>" in prose
     assert (tmp_path / "r_segments.png").stat().st_size > 1000   # mathtext would fail here
-
-
-def test_plot_text_draws_names_as_written() -> None:
-    from matplotlib.figure import Figure
-    from matplotlib.text import Text
-
-    from pa10ctl.support.text import plot_text
-
-    fig = Figure()
-    for name in ("$\\x{$", "a$b$c", "\\$x$", "$\\frac{1}{0}$"):
-        t = Text(0, 0, plot_text(name), figure=fig)
-        assert not t._preprocess_math(t.get_text())[1]          # not mathtext
-        assert t._preprocess_math(t.get_text())[0] == name      # drawn as written
-        fig.text(0, 0, plot_text(name))
-    fig.canvas.draw() if hasattr(fig.canvas, "draw") else None

@@ -330,15 +330,52 @@ def test_data_for_another_model_is_refused(load_robot: Any) -> None:
 
 # -- RELIABILITY 3 / issue 8 item 3: fuzzing the file inputs ---------------------------------
 def test_fuzz_campaign_in_ci() -> None:
-    """300 mutated TOML descriptions, URDFs and program CSVs: each a typed error that says where,
-    or an accepted input with finite results; no crash, no partial file, each under 1 s."""
-    report = run_fuzz(inputs=300, seed=0)
-    assert report.inputs == 300
+    """400 mutated TOML descriptions, URDFs, program CSVs and AS programs: each a typed error that
+    says where, or an accepted input with finite results; no crash, no partial file, each under
+    1 s."""
+    report = run_fuzz(inputs=400, seed=0)
+    assert report.inputs == 400 and set(report.counts) == {"toml", "urdf", "csv", "as"}
     assert report.failed == 0, [c.__dict__ for c in report.failures]
     for target, counts in report.counts.items():
         assert counts["typed_error"] >= 50 and counts["accepted"] >= 5, (target, counts)
         assert report.max_seconds[target] < 1.0
-    assert sum(sum(c.values()) for c in report.counts.values()) == 300
+    assert sum(sum(c.values()) for c in report.counts.values()) == 400
+
+
+def test_fuzz_mutates_as_programs_in_every_way() -> None:
+    """The AS mutations cover every hostile kind: bad values, decimal commas, line endings,
+    point names, sections, file names, a FIFO or a device instead of a file."""
+    import random
+
+    from pa10ctl.tools import fuzz
+
+    rnd = random.Random(0)
+    bases = fuzz.base_inputs(0)["as"]
+    seen = " | ".join(step for _ in range(600)
+                      for step in fuzz.mutate("as", rnd.choice(bases)[1], rnd)[1])
+    for words in ("value '1e308'", "value 'nan'", "value '7,2057'", "decimal commas",
+                  "with cr endings", "the whole file with CR", "one CR line break",
+                  "point #p0 ->", "unknown section", "unclosed section", "no program, no point",
+                  "only an empty .JOINTS", "file name 0", "input is a FIFO", "input is /dev/zero",
+                  "truncated at", "empty file"):
+        assert words in seen, words
+
+
+@pytest.mark.parametrize("mutation", [f"file name {i}" for i in range(6)]
+                         + ["input is a FIFO", "input is /dev/zero"])
+def test_fuzz_as_cases_with_hostile_files(mutation: str, tmp_path: Path) -> None:
+    """Each hostile file name converts with an escaped header; a FIFO or a device is refused at
+    once (not a hang)."""
+    import random
+
+    from pa10ctl.tools import fuzz
+
+    runner = fuzz._Runner(tmp_path)
+    base, text = fuzz.base_inputs(0)["as"][0]
+    case = fuzz.run_case(runner, "as", base, text.encode(), [mutation], random.Random(1))
+    expected = "typed_error" if mutation.startswith("input") else "accepted"
+    assert case.outcome == expected, case
+    assert case.seconds < 1.0
 
 
 def test_fuzz_is_reproducible_from_its_seed() -> None:

@@ -7,7 +7,16 @@ import io
 
 import pytest
 
-from pa10ctl.support.text import csv_cell, csv_line, html_text, markdown_text, terminal_text
+from pa10ctl.support.text import (
+    csv_cell,
+    csv_line,
+    html_text,
+    line_text,
+    markdown_code,
+    markdown_text,
+    plot_text,
+    terminal_text,
+)
 
 
 @pytest.mark.parametrize("cell", ["=HYPERLINK(\"http://x\")", "+1", "-2+3", "@SUM(A1)", "\tx"])
@@ -28,6 +37,8 @@ def test_a_name_cannot_add_cells_or_rows() -> None:
     ("<img src=x onerror=alert(1)>", "<img"),
     ("`code`", "`code`"),
     ("two\nlines", "\n"),
+    ("$\\x{$", "{$"),                  # GitHub math
+    ("bell\x07 esc\x1b[2J", "\x1b"),
 ])
 def test_markdown_names_stay_text(name: str, forbidden: str) -> None:
     assert forbidden not in markdown_text(name)
@@ -42,3 +53,33 @@ def test_html_and_terminal() -> None:
     assert html_text('<b a="1">&') == "&lt;b a=&quot;1&quot;&gt;&amp;"
     assert terminal_text("robot\x1b[31mred\x07") == "robot\\x1b[31mred\\x07"
     assert terminal_text("plain ü") == "plain ü"
+
+
+@pytest.mark.parametrize("name", ["a\nb", "a\rb", "a\r\nb", "a\x0bb", "a\x0cb", "a\x1cb",
+                                  "a\x85b", "a\u2028b", "a\u2029b", "a\x1b[2Jb\x07"])
+def test_line_text_cannot_break_a_line(name: str) -> None:
+    escaped = line_text(name)
+    assert len(escaped.splitlines()) == 1 and escaped.isprintable()
+    assert escaped.startswith("a\\")
+
+
+def test_line_text_keeps_ordinary_text_and_is_idempotent() -> None:
+    for text in ("from: cell.as", "tab\there", "ümlaut \\x0a"):
+        assert line_text(text) == text
+    assert line_text(line_text("a\nb")) == line_text("a\nb")
+
+
+@pytest.mark.parametrize("name", ["$\\x{$", "a$b$c", "\\$x$", "$\\frac{1}{0}$", "plain"])
+def test_plot_text_is_never_mathtext(name: str) -> None:
+    from matplotlib.text import Text
+
+    t = Text(0, 0, plot_text(name))
+    shown, math = t._preprocess_math(t.get_text())
+    assert (shown, math) == (name, False)
+
+
+def test_markdown_code_cannot_be_closed_by_its_text() -> None:
+    block = markdown_code("x ``` y\n````")
+    fence = block.split("\n")[0]
+    assert fence == "`````" and block.endswith("\n" + fence)
+    assert markdown_code("plain").startswith("```\n")

@@ -197,7 +197,8 @@ def _check_segments(asfile: AsFile, ka: seg.Kinematics, kb: seg.Kinematics,
                     joint_old: dict[str, Array], joint_new: dict[str, Array],
                     B: Array, tool: Array, samples: int, tolerance: float,
                     max_step: float, sigma_tol: float) -> list[SegmentCheck]:
-    out: list[SegmentCheck] = []
+    out: list[SegmentCheck | None] = []
+    jmoves: dict[bytes, list[tuple[int, str, Motion, str, Array, Array, Array]]] = {}
     Binv = np.linalg.inv(B)
     rb = kb.robot
     for prog in asfile.programs.values():
@@ -236,17 +237,11 @@ def _check_segments(asfile: AsFile, ka: seg.Kinematics, kb: seg.Kinematics,
                 prev = here
                 continue
             tl = T_tool
-            if st.keyword == "JMOVE":
-                res = seg.joint_path_deviation(
-                    ka.tcp(tl), prev.q_old, here.q_old, kb.tcp(tl, B), prev.q_new, here.q_new,
-                    samples, tolerance)
-                reason = None if res.ok else (
-                    f"TCP paths differ by {res.max_distance * 1000:.4g} mm (> "
-                    f"{tolerance * 1000:.4g} mm) at s = {res.s_max:.2f}")
-                out.append(SegmentCheck(prog.name, st.line, st.keyword, start, st.target,
-                                        "ok" if res.ok else "failed", reason, joint=res,
-                                        q_old=np.stack([prev.q_old, here.q_old]),
-                                        q_new=np.stack([prev.q_new, here.q_new]), tool=tl))
+            if st.keyword == "JMOVE":   # checked below, all the JMOVEs of one tool at once
+                jmoves.setdefault(tl.tobytes(), []).append(
+                    (len(out), prog.name, st, start, np.stack([prev.q_old, here.q_old]),
+                     np.stack([prev.q_new, here.q_new]), tl))
+                out.append(None)
             else:
                 T0 = kb.fk(prev.q_new[None, :], tl)[0]
                 if st.joint:
@@ -263,7 +258,20 @@ def _check_segments(asfile: AsFile, ka: seg.Kinematics, kb: seg.Kinematics,
                 if np.isfinite(lin.q[-1]).all() and not st.joint:
                     here.q_new = lin.q[-1]
             prev = here
-    return out
+    for group in jmoves.values():
+        tl = group[0][6]
+        results = seg.joint_path_deviations(
+            ka.tcp(tl), np.array([g[4][0] for g in group]), np.array([g[4][1] for g in group]),
+            kb.tcp(tl, B), np.array([g[5][0] for g in group]), np.array([g[5][1] for g in group]),
+            samples, tolerance)
+        for (k, name, st, start, q_old, q_new, _), res in zip(group, results, strict=True):
+            reason = None if res.ok else (
+                f"TCP paths differ by {res.max_distance * 1000:.4g} mm (> "
+                f"{tolerance * 1000:.4g} mm) at s = {res.s_max:.2f}")
+            out[k] = SegmentCheck(name, st.line, st.keyword, start, st.target,
+                                  "ok" if res.ok else "failed", reason, joint=res, q_old=q_old,
+                                  q_new=q_new, tool=tl)
+    return [c for c in out if c is not None]
 
 
 def _resolve(st: Motion, asfile: AsFile, ka: seg.Kinematics, kb: seg.Kinematics,

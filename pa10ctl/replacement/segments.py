@@ -50,6 +50,7 @@ from pa10ctl.support.arrays import Array
 __all__ = [
     "SAMPLES", "sample_grid", "TOLERANCE", "MAX_STEP", "SIGMA_TOL", "JointPathResult",
     "LinePathResult", "Kinematics", "robot_kinematics", "joint_path_deviation",
+    "joint_path_deviations", "BATCH_SAMPLES",
     "linear_path_check", "line_poses",
 ]
 
@@ -121,6 +122,42 @@ def joint_path_deviation(fk_old: FK, q_old0: Array, q_old1: Array, fk_new: FK, q
     d = np.linalg.norm(fk_old(qa)[:, :3, 3] - fk_new(qb)[:, :3, 3], axis=-1)
     k = int(np.argmax(d))
     return JointPathResult(s, d, float(d[k]), float(s[k]), float(tolerance))
+
+
+#: Samples evaluated in one forward-kinematics call by :func:`joint_path_deviations` (bounds its
+#: memory: a few kB per sample).
+BATCH_SAMPLES = 50_000
+
+
+def joint_path_deviations(fk_old: FK, q_old0: Array, q_old1: Array, fk_new: FK, q_new0: Array,
+                          q_new1: Array, samples: int = SAMPLES,
+                          tolerance: float = TOLERANCE) -> list[JointPathResult]:
+    """:func:`joint_path_deviation` of ``m`` segments at once (the same numbers, one result per
+    segment), in forward-kinematics calls of at most :data:`BATCH_SAMPLES` samples, so the cost
+    is linear in ``m`` and the memory bounded.
+
+    Args:
+        fk_old, fk_new: as for :func:`joint_path_deviation`.
+        q_old0, q_old1, q_new0, q_new1: ``(m, nq)`` the segments' ends [rad].
+        samples, tolerance: as for :func:`joint_path_deviation`.
+    """
+    s = sample_grid(samples)
+    a0, a1 = np.asarray(q_old0, float), np.asarray(q_old1, float)
+    b0, b1 = np.asarray(q_new0, float), np.asarray(q_new1, float)
+    per = max(1, BATCH_SAMPLES // len(s))
+    out: list[JointPathResult] = []
+    for i in range(0, len(a0), per):
+        sl = slice(i, i + per)
+        qa = a0[sl, None, :] + s[None, :, None] * (a1[sl] - a0[sl])[:, None, :]
+        qb = b0[sl, None, :] + s[None, :, None] * (b1[sl] - b0[sl])[:, None, :]
+        m = qa.shape[0]
+        pa = fk_old(qa.reshape(m * len(s), -1))[:, :3, 3]
+        pb = fk_new(qb.reshape(m * len(s), -1))[:, :3, 3]
+        d = np.linalg.norm(pa - pb, axis=-1).reshape(m, len(s))
+        k = np.argmax(d, axis=1)
+        out += [JointPathResult(s, d[j], float(d[j, k[j]]), float(s[k[j]]), float(tolerance))
+                for j in range(m)]
+    return out
 
 
 def line_poses(T0: Array, T1: Array, s: Array) -> Array:

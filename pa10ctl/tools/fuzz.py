@@ -1,4 +1,4 @@
-"""Fuzzing of the file inputs: robot descriptions (TOML), URDFs and program CSVs.
+"""Fuzzing of the file inputs: robot descriptions (TOML), URDFs, program CSVs and AS programs.
 
 Each case takes a valid input (a shipped description, the URDF generated from it, or a random
 UX150 program), applies one to three random mutations (dropped or duplicated elements, cycles,
@@ -10,12 +10,21 @@ point a user would call:
   :func:`pa10ctl.load` and the mass matrix at the neutral configuration;
 * ``urdf``: :func:`pa10ctl.load` on the file, then the mass matrix;
 * ``csv``: :func:`~pa10ctl.replacement.pipeline.stream_program`, what ``pa10ctl replace``
-  runs (UX150 -> BX100L, CSV and report files, in chunks of 3 to 10 000 steps).
+  runs (UX150 -> BX100L, CSV and report files, in chunks of 3 to 10 000 steps);
+* ``as``: :func:`~pa10ctl.replacement.as_report.replace_as`, what ``pa10ctl replace`` runs on
+  a Kawasaki AS save file (UX150 -> BX100L, the AS file and the report, sometimes its plot),
+  mutated as above and with huge or non-finite values, decimal commas, other scripts' digits,
+  CR-only and mixed line endings, file names with line breaks, point names with HTML, escape
+  sequences and mathtext, unknown or unclosed sections, a FIFO or a device instead of a file.
 
 Each case ends in one outcome:
 
 ``accepted``
-    the input loaded and what came out is finite (a mass matrix, a conversion);
+    the input loaded and what came out is finite (a mass matrix, a conversion); an AS output
+    also reads back with the same programs and points, each point with its 6 values and its joint
+    values within +-720 deg, one header line per header entry, every point converted in exact
+    mode on the source's TCP, an unreachable point unchanged, no raw control character, tag or
+    math delimiter in the header or the report's text, and segment labels drawn as plain text;
 ``typed_error``
     a :class:`~pa10ctl.errors.Pa10ctlError` that says where (the joint, link, field, line or
     column), and no output file left behind;
@@ -71,7 +80,7 @@ __all__ = [
     "main",
 ]
 
-TARGETS = ("toml", "urdf", "csv")
+TARGETS = ("toml", "urdf", "csv", "as")
 OUTCOMES = ("accepted", "typed_error", "unlocated_error", "accepted_invalid", "crash",
             "partial_output", "slow", "hang")
 FAILURES = frozenset(OUTCOMES[2:])
@@ -83,6 +92,7 @@ _BAD_NUMBERS = ("nan", "inf", "-inf", "1e308", "-1e308", "1e400", "-1.0", "0", "
                 '"x"', "true", "[]", "")
 _BAD_ATTRIBUTES = ("nan", "inf", "-inf", "1e308", "-1", "0", "abc", "", "1 2", "1,5", "0x10")
 _BAD_CELLS = ("nan", "inf", "-inf", "1e308", "", "abc", "1,5", "1.5.2", "0x1p3", "'1'", "1e-400")
+_FILE_PROBLEM = re.compile(r"empty|expected a regular file|file not found|expected a program file")
 _LOCATOR = re.compile(r"'[^']+'|<[a-z]+|line \d+|#\d+|column|row|root links? \(")
 
 
@@ -91,7 +101,9 @@ def base_inputs(seed: int = 0) -> dict[str, list[tuple[str, str]]]:
     """The valid inputs mutations start from: ``{target: [(name, text), ...]}``.
 
     TOML: the shipped descriptions; URDF: the URDFs generated from them; CSV: four random UX150
-    programs (within the joint limits, 1 to 40 steps, 6 decimals, degrees).
+    programs (within the joint limits, 1 to 40 steps, 6 decimals, degrees); AS: three random
+    UX150 save files (1 to 12 joint points and motions to them, two transformation points and an
+    LMOVE, a ``.REALS`` section; LF or CRLF).
     """
     from pa10ctl.description import load_description
     from pa10ctl.description.urdf import description_to_urdf
@@ -111,7 +123,18 @@ def base_inputs(seed: int = 0) -> dict[str, list[tuple[str, str]]]:
         rows = [",".join(["step", "j1", "j2", "j3", "j4", "j5", "j6"])]
         rows += [f"{i + 1}," + ",".join(f"{v:.6f}" for v in row) for i, row in enumerate(q)]
         csvs.append((f"program{k}", "\n".join(rows) + "\n"))
-    return {"toml": tomls, "urdf": urdfs, "csv": csvs}
+    ases = []
+    for k, n in enumerate((1, 4, 12)):
+        q = lo + 0.3 * (hi - lo) + 0.4 * (hi - lo) * rng.random((n, 6))
+        prog = ["  SPEED 50 ALWAYS", "  TOOL NULL"] + [f"  JMOVE #p{i}" for i in range(n)]
+        prog += ["  JMOVE above", "  LMOVE at, 1"]
+        text = (".* fuzz base\n.PROGRAM main()\n" + "\n".join(prog) + "\n.END\n.JOINTS\n"
+                + "".join(f"#p{i} " + " ".join(f"{v:.4f}" for v in row) + "\n"
+                          for i, row in enumerate(q))
+                + ".END\n.TRANS\nabove 1200.0 100.0 900.0 0.0 180.0 0.0\n"
+                "at 1200.0 100.0 700.0 0.0 180.0 0.0\n.END\n.REALS\ncount = 3\n.END\n")
+        ases.append((f"as{k}", text.replace("\n", "\r\n") if k == 1 else text))
+    return {"toml": tomls, "urdf": urdfs, "csv": csvs, "as": ases}
 
 
 # -- mutations --------------------------------------------------------------------------------
@@ -180,7 +203,7 @@ def _m_garbage(text: str, rnd: random.Random) -> tuple[str, str]:
 
 
 def _m_not_utf8(text: str, rnd: random.Random) -> tuple[bytes, str]:
-    raw = text.encode("utf-8")
+    raw = text.encode("utf-8", "surrogateescape")
     k = rnd.randrange(len(raw) + 1)
     return raw[:k] + b"\xb0\xff" + raw[k:], f"bytes that are not UTF-8 at byte {k}"
 
@@ -462,6 +485,114 @@ def _c_cell(text: str, rnd: random.Random) -> tuple[str, str]:
     return _m_number(text, rnd, _BAD_CELLS)
 
 
+# AS-specific
+_BAD_AS_VALUES = ("nan", "inf", "-inf", "NaN", "1e308", "-1e308", "1e400", "720.5", "-1e7",
+                  "7,2057", "1,5", "\u0661\u0662", "1_0", "0x10", "1.2.3", "", "--1", "1e")
+#: Names of the input file (the header names it): line breaks of every kind, escapes, markup.
+AS_FILE_NAMES = ("case\n.PROGRAM evil()\n.as", "case\r.END\r.as", "case\u2028x.as",
+                 "case\x1b[31m\x07.as", "<b>case<i>$\\x{$.as", "case\x85.as")
+_HOSTILE_POINT = ("[<b>x</b>]", "[\x1b[2J\x07]", "[$\\x{$]", "[`|*_]", "[\x0b\x0c]")
+_FILE_NAME = re.compile(r"^file name (\d+)$")
+
+
+def _a_value(text: str, rnd: random.Random) -> tuple[str, str]:
+    """One value of a point line replaced by a bad one."""
+    lines = _lines(text)
+    idx = [i for i, ln in enumerate(lines) if re.match(r"#?[A-Za-z_]\w* -?\d", ln)]
+    if not idx:
+        return _m_number(text, rnd, _BAD_AS_VALUES)
+    i = rnd.choice(idx)
+    spans = [m.span() for m in re.finditer(r"(?<=\s)-?\d+(?:\.\d*)?", lines[i])]
+    a, b = rnd.choice(spans)
+    token = rnd.choice(_BAD_AS_VALUES)
+    lines[i] = lines[i][:a] + token + lines[i][b:]
+    return "".join(lines), f"line {i + 1}: value {lines[i][a:a + len(token)]!r}"
+
+
+def _a_decimal_comma(text: str, rnd: random.Random) -> tuple[str, str]:
+    """A point line (or every one) written by a decimal-comma locale."""
+    lines = _lines(text)
+    idx = [i for i, ln in enumerate(lines) if re.match(r"#?[A-Za-z_]\w* -?\d", ln)]
+    if not idx:
+        return text, "no point line"
+    for i in idx if rnd.random() < 0.3 else [rnd.choice(idx)]:
+        lines[i] = lines[i].replace(".", ",")
+    return "".join(lines), "decimal commas in point lines"
+
+
+def _a_line_endings(text: str, rnd: random.Random) -> tuple[str, str]:
+    """A section (or the file) with CR-only, CRLF or LF line endings, inside the others."""
+    kind = rnd.choice(("cr", "crlf", "lf", "file_cr", "one_cr"))
+    plain = text.replace("\r\n", "\n")
+    end = {"cr": "\r", "crlf": "\r\n", "lf": "\n", "file_cr": "\r", "one_cr": "\r"}[kind]
+    if kind == "file_cr":
+        return plain.replace("\n", "\r"), "the whole file with CR line endings"
+    if kind == "one_cr":
+        k = [m.start() for m in re.finditer("\n", plain)]
+        if not k:
+            return text, "no line break"
+        i = rnd.choice(k)
+        return plain[:i] + "\r" + plain[i + 1:], "one CR line break"
+    blocks = [m.span() for m in re.finditer(r"(?ms)^\.(JOINTS|TRANS|PROGRAM[^\n]*|REALS)\n"
+                                            r".*?^\.END\n", plain)]
+    if not blocks:
+        return text, "no section"
+    a, b = rnd.choice(blocks)
+    return plain[:a] + plain[a:b].replace("\n", end) + plain[b:], f"a section with {kind} endings"
+
+
+def _a_point_name(text: str, rnd: random.Random) -> tuple[str, str]:
+    """A joint point renamed (and the motions to it) with markup, escapes or mathtext."""
+    names = re.findall(r"(?m)^#(p\d+) ", text)
+    if not names:
+        return text, "no joint point"
+    old = rnd.choice(names)
+    new = old + rnd.choice(_HOSTILE_POINT)
+    return re.sub(rf"#{old}(?=[\s,;])", lambda m: f"#{new}", text), f"point #{old} -> #{new!r}"
+
+
+def _a_section(text: str, rnd: random.Random) -> tuple[str, str]:
+    """Unknown, unclosed, empty or misplaced sections; programs and points dropped."""
+    kind = rnd.choice(("unknown", "unclosed", "no_end", "stray_end", "empty_joints",
+                       "only_sections", "drop_points", "storage_bytes", "long_line",
+                       "undefined_target", "duplicate_point"))
+    nl = "\r\n" if "\r\n" in text else "\n"
+    if kind == "unknown":
+        return text + f".FOO{nl}bar baz{nl}.END{nl}", "unknown section"
+    if kind == "unclosed":
+        return text + f".AUXDATA{nl}x 1{nl}", "unclosed section at the end"
+    if kind == "no_end":
+        i = text.find(".END")
+        return (text[:i] + text[i + 4:], "first .END dropped") if i >= 0 else (text, "no .END")
+    if kind == "stray_end":
+        return f".END{nl}" + text, ".END before any section"
+    if kind == "empty_joints":
+        return f".JOINTS{nl}.END{nl}", "only an empty .JOINTS"
+    if kind == "only_sections":
+        return f".REALS{nl}x = 1{nl}.END{nl}.LANGUAGE ENGLISH{nl}", "no program, no point"
+    if kind == "drop_points":
+        return re.sub(r"(?ms)^\.JOINTS\r?\n.*?^\.END\r?\n", "", text), "no .JOINTS"
+    if kind == "storage_bytes":
+        return text + f".STORAGE{nl}TITLE,\udcb3\udcc6{nl}.END{nl}", "non-UTF-8 .STORAGE"
+    if kind == "long_line":
+        return text.replace(f".END{nl}", f".END{nl}.* {'x' * 5000}{nl}", 1), "5000-character line"
+    if kind == "undefined_target":
+        return text.replace("JMOVE above", "JMOVE nowhere", 1), "motion to an undefined point"
+    m = re.search(r"(?m)^#p0 .*$", text)
+    return ((text[:m.end()] + nl + m.group() + text[m.end():], "duplicated point #p0") if m
+            else (text, "no #p0"))
+
+
+def _a_file_name(text: str, rnd: random.Random) -> tuple[str, str]:
+    """The input file gets a hostile name (see :data:`AS_FILE_NAMES`)."""
+    return text, f"file name {rnd.randrange(len(AS_FILE_NAMES))}"
+
+
+def _a_not_a_file(text: str, rnd: random.Random) -> tuple[str, str]:
+    """The input is a FIFO nobody writes (reading it would hang) or a character device."""
+    return text, rnd.choice(("input is a FIFO", "input is /dev/zero"))
+
+
 _GENERIC: tuple[Mutator, ...] = (_m_empty, _m_truncate, _m_bom, _m_drop_line, _m_duplicate_line,
                                  _m_swap_lines, _m_garbage, _m_not_utf8)
 _SPECIFIC: dict[str, tuple[Mutator, ...]] = {
@@ -469,6 +600,8 @@ _SPECIFIC: dict[str, tuple[Mutator, ...]] = {
              _t_replace_field, _t_cycle, _m_number, _m_number, _t_hostile),
     "urdf": (_u_tree, _u_tree, _u_tree, _u_tree, _u_tree, _u_hostile),
     "csv": (_c_columns, _c_columns, _c_cell, _c_cell, _c_hostile),
+    "as": (_a_value, _a_value, _a_decimal_comma, _a_line_endings, _a_point_name, _a_section,
+           _a_section, _a_file_name, _a_not_a_file),
 }
 
 
@@ -483,7 +616,7 @@ def mutate(target: str, text: str, rnd: random.Random) -> tuple[bytes, list[str]
         pool = _SPECIFIC[target] * 2 + _GENERIC
         data, step = rnd.choice(pool)(data, rnd)
         what.append(step)
-    return (data if isinstance(data, bytes) else data.encode("utf-8")), what
+    return (data if isinstance(data, bytes) else data.encode("utf-8", "surrogateescape")), what
 
 
 # -- running a case -----------------------------------------------------------------------------
@@ -492,7 +625,7 @@ class Case:
     """One fuzz case and its outcome.
 
     Attributes:
-        target: ``"toml"``, ``"urdf"`` or ``"csv"``.
+        target: ``"toml"``, ``"urdf"``, ``"csv"`` or ``"as"``.
         base: name of the valid input it started from.
         mutations: what was done to it.
         outcome: one of :data:`OUTCOMES`.
@@ -517,8 +650,9 @@ def _located(exc: Pa10ctlError) -> bool:
     if isinstance(exc, DescriptionError):
         return exc.element is not None or exc.field is not None or \
             bool(re.search(r"line \d+|end of document|file not found|extends", exc.reason))
-    if isinstance(exc, ProgramError):
-        return exc.line is not None or exc.column is not None or "empty" in exc.reason
+    if isinstance(exc, ProgramError):  # a line, a column, or what is wrong with the whole file
+        return exc.line is not None or exc.column is not None or \
+            bool(_FILE_PROBLEM.search(exc.reason))
     if isinstance(exc, UrdfError):
         return bool(_LOCATOR.search(exc.reason))
     return bool(_LOCATOR.search(str(exc))) or hasattr(exc, "argument")
@@ -535,14 +669,32 @@ class _Runner:
             warnings.simplefilter("ignore")
             self.ux, self.bx = load("ux150"), load("bx100l")
         self.pa10_7c = (_ROBOTS_DIR / "pa10_7c.toml").read_bytes()
+        # what the AS cases import, so that the first case is not timed with the imports
+        import matplotlib.backends.backend_agg  # noqa: F401
+        import matplotlib.figure  # noqa: F401
 
-    def prepare(self, target: str, data: bytes) -> tuple[Path, set[str]]:
+        import pa10ctl.replacement.as_report  # noqa: F401
+
+    def prepare(self, target: str, data: bytes, mutations: Sequence[str] = ()
+                ) -> tuple[Path, set[str]]:
+        """The case's folder with its input file (named, for an AS case, as a ``file name``
+        mutation says; a FIFO or a link to ``/dev/zero`` when a mutation asks for one)."""
         case = self.folder / "case"
         if case.exists():
             shutil.rmtree(case)
         case.mkdir()
-        path = case / f"case.{target}"
-        path.write_bytes(data)
+        name = f"case.{target}"
+        for m in mutations:
+            hit = _FILE_NAME.match(m)
+            if hit:
+                name = AS_FILE_NAMES[int(hit.group(1))]
+        path = case / name
+        if "input is a FIFO" in mutations and hasattr(os, "mkfifo"):
+            os.mkfifo(path)
+        elif "input is /dev/zero" in mutations and os.path.exists("/dev/zero"):
+            path.symlink_to("/dev/zero")
+        else:
+            path.write_bytes(data)
         inputs = {path.name}
         if target == "toml":  # so that pa10.toml's `extends = "pa10_7c.toml"` resolves
             (case / "pa10_7c.toml").write_bytes(self.pa10_7c)
@@ -559,6 +711,8 @@ class _Runner:
         from pa10ctl.model import load
         from pa10ctl.replacement import Mode, stream_program
 
+        if target == "as":
+            return self.run_as(path, rnd)
         if target == "csv":
             mode: Mode = rnd.choice(("thesis", "exact"))
             out = path.with_name("out.csv")
@@ -577,6 +731,72 @@ class _Runner:
         return ""
 
 
+    def run_as(self, path: Path, rnd: random.Random) -> str:
+        """``pa10ctl replace`` on an AS file; "" when the outputs keep the invariants of the
+        module docstring, else what is wrong."""
+        from pa10ctl.replacement import Mode
+        from pa10ctl.replacement import as_program as asp
+        from pa10ctl.replacement.as_report import replace_as
+        from pa10ctl.replacement.program_csv import MAX_ANGLE_DEG
+
+        mode: Mode = rnd.choice(("thesis", "exact"))
+        out, report = path.with_name("out.as"), path.with_name("out.md")
+        res = replace_as(path, out, self.ux, self.bx, mode, report_path=report, plot=False)
+        back = asp.parse_as(out.read_bytes().decode("utf-8", "surrogateescape"), str(out))
+        src = res.asfile
+        if list(back.programs) != list(src.programs) or list(back.joints) != list(src.joints) \
+                or list(back.trans) != list(src.trans):
+            return "the output's programs or points differ from the input's"
+        if back.header != len(res.header) or not all(h.isprintable() for h in res.header):
+            return "the header has raw line breaks or control characters"
+        for point in (*src.joints.values(), *src.trans.values()):
+            # the base points have 6 values: a 7th means a line split where it should not be
+            # (a decimal comma read as a separator)
+            if len(point.values) != 6:
+                return (f"point {point.name}: {len(point.values)} values accepted where the base "
+                        "has 6")
+        for point in src.joints.values():
+            if np.any(np.abs(point.q_deg) > MAX_ANGLE_DEG):
+                return f"point #{point.name}: a joint value beyond +-{MAX_ANGLE_DEG:g} deg accepted"
+        conv = res.points
+        if conv is not None:
+            ok = np.asarray(conv.ok)
+            if mode == "exact" and not np.all(conv.position_error[ok] < 1e-6):
+                return "a converted point is off the source's TCP"
+            for i, n in enumerate(res.point_names):
+                new, old = back.joints[n].q_deg, src.joints[n].q_deg
+                if not np.all(np.isfinite(new)):
+                    return f"point #{n}: non-finite values written"
+                if not conv.reachable[i] and not np.array_equal(new, old):
+                    return f"point #{n}: unreachable but its values changed"
+        text = report.read_text(encoding="utf-8").split("```")
+        prose = "".join(text[0::2]) if len(text) % 2 else "".join(text)
+        if re.search(r"[\x00-\x08\x0b-\x1f\x7f]|<[A-Za-z/]|(?<!\\)\$", prose):
+            return "raw control character, tag or math delimiter in the report"
+        return _labels_draw([c.label for c in res.segments if c.q_old is not None])
+
+
+def _labels_draw(labels: Sequence[str]) -> str:
+    """"" when every segment label, as :func:`~pa10ctl.replacement.as_report.segments_figure`
+    hands it to Matplotlib (:func:`~pa10ctl.support.text.plot_text`), lays out as plain text,
+    control characters shown as escapes (the figure itself takes about 0.5 s, too long for a
+    case; the tests draw it)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.cbook import is_math_text
+    from matplotlib.figure import Figure
+
+    from pa10ctl.support.text import line_text, plot_text
+
+    fig = Figure()
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    for label in labels:
+        shown = plot_text(label)
+        if is_math_text(shown) or shown.replace("\\$", "$") != line_text(label):
+            return f"label {label!r} is not drawn as written"
+        fig.text(0.0, 0.0, shown).get_window_extent(renderer)
+    return ""
+
+
 def _reachable_steps_finite(csv_path: Path, steps: int) -> bool:
     """The converted CSV has one row per step and every cell of a reachable step is a finite
     number (an unreachable step has only its source pose)."""
@@ -590,7 +810,7 @@ def _reachable_steps_finite(csv_path: Path, steps: int) -> bool:
 def run_case(runner: _Runner, target: str, base: str, data: bytes, mutations: Sequence[str],
              rnd: random.Random, time_limit: float = 1.0, hang_limit: float = 10.0) -> Case:
     """Run one mutated input through its entry point and classify the outcome."""
-    path, inputs = runner.prepare(target, data)
+    path, inputs = runner.prepare(target, data, mutations)
     alarm = threading.current_thread() is threading.main_thread() and hasattr(signal, "SIGALRM")
     previous = None
     if alarm:
@@ -675,7 +895,7 @@ def run_fuzz(inputs: int | None = None, minutes: float | None = None, seed: int 
         inputs: number of cases (default: unlimited when ``minutes`` is given, else 300).
         minutes: stop after this wall time [min].
         seed: seed of the mutations (a campaign is reproducible from it).
-        targets: any of ``"toml"``, ``"urdf"``, ``"csv"``.
+        targets: any of ``"toml"``, ``"urdf"``, ``"csv"``, ``"as"``.
         time_limit: a case taking longer counts as ``slow`` [s].
         keep: failing cases kept in the report.
         folder: scratch folder (default: a temporary folder, removed afterwards).
@@ -740,7 +960,8 @@ def _fraction_done(cases: int, inputs: int | None, seconds: float, minutes: floa
 def get_argument_parser() -> argparse.ArgumentParser:
     """Arguments of ``python -m pa10ctl.tools.fuzz`` (also ``pa10ctl fuzz``)."""
     p = argparse.ArgumentParser(prog="pa10ctl fuzz", description=(
-        "Fuzz the file inputs (TOML descriptions, URDFs, program CSVs) and print the counts per "
+        "Fuzz the file inputs (TOML descriptions, URDFs, program CSVs, AS programs) and print "
+        "the counts per "
         "outcome as JSON; exit status 1 if any case crashed, hung, was slow, left a partial "
         "file or gave an error that names no element."))
     add_arguments(p)
@@ -753,7 +974,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--inputs", type=int, help="number of cases (default 300 without --minutes)")
     p.add_argument("--seed", type=int, default=0, help="seed of the mutations (default 0)")
     p.add_argument("--targets", default=",".join(TARGETS),
-                   help="comma-separated subset of toml,urdf,csv (default: all)")
+                   help="comma-separated subset of toml,urdf,csv,as (default: all)")
     p.add_argument("--time-limit", type=float, default=1.0,
                    help="a case slower than this is a failure [s] (default 1)")
 
