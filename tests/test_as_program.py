@@ -544,3 +544,30 @@ def test_point_names_are_escaped_in_the_header_report_terminal_and_plot(
         assert "$" not in part.replace("\\$", "")           # no unescaped math delimiter
     assert "&lt;b>" in prose
     assert (tmp_path / "r_segments.png").stat().st_size > 1000   # mathtext would fail here
+
+
+def _long_program(n: int) -> str:
+    rng = np.random.default_rng(0)
+    q = rng.uniform(-30.0, 30.0, (n, 6)) + [0.0, 0.0, -40.0, 0.0, -40.0, 0.0]
+    return (".PROGRAM main()\nJMOVE #p0\nJMOVE #p1\n.END\n.JOINTS\n"
+            + "".join(f"#p{i} " + " ".join(f"{v:.4f}" for v in row) + "\n"
+                      for i, row in enumerate(q)) + ".END\n")
+
+
+def test_conversion_cost_is_linear_in_points() -> None:
+    """16x the points cost about 16x the time. It was quadratic (each point's status recomputed
+    the reachability of all points: 40 000 points took 51 s against 2 s for 5 000, which here
+    makes 32 000 points about 50x slower than 2 000); the bound, 32x, leaves room for a loaded
+    machine. The segments' cost is linear too (their checks are batched)."""
+    import time
+
+    def seconds(n: int) -> float:
+        text = _long_program(n)
+        t0 = time.perf_counter()
+        res = convert_as(asp.parse_as(text), "ux150", "bx100l", "exact")
+        assert len(res.point_names) == n and len(res.segments) == 2
+        return time.perf_counter() - t0
+
+    small = min(seconds(2000) for _ in range(2))
+    large = seconds(32000)
+    assert large < 32 * small, (small, large)
