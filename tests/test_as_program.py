@@ -241,12 +241,22 @@ def test_unreachable_joint_point_is_flagged_and_keeps_its_values() -> None:
 @pytest.mark.parametrize(("kwargs", "argument"), [
     ({"tolerance": 0.0}, "tolerance"), ({"tolerance": float("nan")}, "tolerance"),
     ({"max_step": -1.0}, "max_step"), ({"sigma_tol": float("inf")}, "sigma_tol"),
-    ({"samples": 1}, "samples"),
+    ({"samples": 1}, "samples"), ({"samples": 10_002}, "samples"), ({"samples": 10**12}, "samples"),
 ])
 def test_bad_segment_settings(kwargs: dict, argument: str) -> None:
     with pytest.raises(InputError) as info:
         convert_as(asp.parse_as(PG0), "ux150", "bx100l", **kwargs)
     assert info.value.argument == argument
+
+
+def test_samples_beyond_the_bound_are_a_usage_error_before_any_work(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    src = tmp_path / "pg0.as"
+    src.write_text(PG0)
+    assert main(["replace", str(src), "-o", str(tmp_path / "o.as"),
+                 "--samples", str(10**12)]) == 2
+    assert "an integer from 2 to 10001" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == [src]
 
 
 # -- the command line -----------------------------------------------------------------------------

@@ -54,9 +54,9 @@ def test_jmove_arc_against_chord_is_the_sagitta() -> None:
     assert list(coarse.s) == [0.0, 0.5, 1.0] and coarse.max_distance == res.max_distance
 
 
-@pytest.mark.parametrize("samples", [1, 0, 2.5, True])
+@pytest.mark.parametrize("samples", [1, 0, 2.5, True, seg.MAX_SAMPLES + 1, 10**12])
 def test_bad_sample_counts(samples: object) -> None:
-    with pytest.raises(InputError, match="integer >= 2"):
+    with pytest.raises(InputError, match=f"an integer from 2 to {seg.MAX_SAMPLES}"):
         seg.joint_path_deviation(lambda q: q, np.zeros(1), np.zeros(1), lambda q: q,
                                  np.zeros(1), np.zeros(1), samples=samples)  # type: ignore[arg-type]
 
@@ -190,3 +190,20 @@ def test_lmove_through_a_wrist_flip_is_a_jump() -> None:
     assert not res.ok and res.reason is not None and "jump" in res.reason
     assert res.max_step == pytest.approx(math.pi, abs=0.05)
     assert "s = 0.50" in res.reason or "s = 0.49" in res.reason
+
+
+def test_batched_jmove_checks_equal_the_one_by_one_checks(load_robot) -> None:  # type: ignore[no-untyped-def]
+    """joint_path_deviations gives each segment the numbers joint_path_deviation gives it, also
+    across the batches it cuts the segments into."""
+    rng = np.random.default_rng(4)
+    ka, kb = seg.robot_kinematics(load_robot("ux150")), seg.robot_kinematics(load_robot("bx100l"))
+    tool = np.eye(4)
+    fa, fb = ka.tcp(tool), kb.tcp(tool)
+    q = rng.uniform(-0.5, 0.5, (4, 40, 6))
+    samples = seg.BATCH_SAMPLES // 7 + 1      # 7 segments per batch: 6 batches for 40
+    batched = seg.joint_path_deviations(fa, q[0], q[1], fb, q[2], q[3], samples, 1e-3)
+    assert len(batched) == 40
+    for i in (0, 6, 7, 39):
+        one = seg.joint_path_deviation(fa, q[0, i], q[1, i], fb, q[2, i], q[3, i], samples, 1e-3)
+        np.testing.assert_array_equal(batched[i].distance, one.distance)
+        assert (batched[i].max_distance, batched[i].s_max) == (one.max_distance, one.s_max)

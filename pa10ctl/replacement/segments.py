@@ -48,8 +48,8 @@ from pa10ctl.replacement.conversion import _closed_form, _pin_fk, _pin_ik
 from pa10ctl.support.arrays import Array
 
 __all__ = [
-    "SAMPLES", "sample_grid", "TOLERANCE", "MAX_STEP", "SIGMA_TOL", "JointPathResult",
-    "LinePathResult", "Kinematics", "robot_kinematics", "joint_path_deviation",
+    "SAMPLES", "MAX_SAMPLES", "sample_grid", "TOLERANCE", "MAX_STEP", "SIGMA_TOL",
+    "JointPathResult", "LinePathResult", "Kinematics", "robot_kinematics", "joint_path_deviation",
     "joint_path_deviations", "BATCH_SAMPLES",
     "linear_path_check", "line_poses",
 ]
@@ -68,15 +68,21 @@ SIGMA_TOL = 1e-3
 FK = Callable[[Array], Array]
 
 
+#: Most samples per segment accepted (steps of 0.01 % of the segment): each checked segment keeps
+#: its samples, so a bound on them bounds the memory of a long program's checks.
+MAX_SAMPLES = 10_001
+
+
 def sample_grid(samples: int) -> Array:
     """``samples`` evenly spaced path parameters in [0, 1], ends included.
 
     Raises:
-        InputError: ``samples`` is not an integer >= 2.
+        InputError: ``samples`` is not an integer from 2 to :data:`MAX_SAMPLES`.
     """
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
-        raise InputError("samples", "an integer >= 2 (samples per segment, ends included)",
-                         repr(samples))
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) \
+            or not 2 <= samples <= MAX_SAMPLES:
+        raise InputError("samples", f"an integer from 2 to {MAX_SAMPLES} (samples per segment, "
+                         "ends included)", repr(samples))
     return np.linspace(0.0, 1.0, int(samples))
 
 
