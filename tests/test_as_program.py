@@ -249,6 +249,14 @@ def test_bad_segment_settings(kwargs: dict, argument: str) -> None:
     assert info.value.argument == argument
 
 
+def test_numpy_numbers_are_printed_as_numbers() -> None:
+    for kwargs, words in (({"tolerance": np.float64(-1.0)}, "received -1$"),
+                          ({"samples": np.int64(1)}, "received 1$")):
+        with pytest.raises(InputError, match=words) as info:
+            convert_as(asp.parse_as(PG0), "ux150", "bx100l", **kwargs)
+        assert "np." not in str(info.value)
+
+
 def test_samples_beyond_the_bound_are_a_usage_error_before_any_work(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     src = tmp_path / "pg0.as"

@@ -340,7 +340,7 @@ def convert_as(
         if isinstance(value, bool) or not isinstance(value, (int, float)) \
                 or not math.isfinite(value) or value <= 0:
             raise InputError(name, f"a finite number > 0{' ' + unit if unit else ''}",
-                             repr(value))
+                             f"{value:g}" if isinstance(value, float) else repr(value))
     seg.sample_grid(samples)
     af = asfile if isinstance(asfile, AsFile) else read_as(asfile)
     ra, rb = as_robot(source), as_robot(target)

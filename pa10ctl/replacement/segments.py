@@ -82,7 +82,8 @@ def sample_grid(samples: int) -> Array:
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) \
             or not 2 <= samples <= MAX_SAMPLES:
         raise InputError("samples", f"an integer from 2 to {MAX_SAMPLES} (samples per segment, "
-                         "ends included)", repr(samples))
+                         "ends included)",
+                         str(samples) if isinstance(samples, np.integer) else repr(samples))
     return np.linspace(0.0, 1.0, int(samples))
 
 
