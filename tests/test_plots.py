@@ -194,7 +194,8 @@ def test_figure_png_is_png_bytes_and_closes_the_figure(log) -> None:  # type: ig
 
 def test_plots_imports_no_domain_above_it() -> None:
     """Every import of plots.py (lazy and type-only ones included) is of the standard library,
-    NumPy, Matplotlib or a layer below it (errors, model, robots for the thesis map, simulation)."""
+    NumPy, Matplotlib or a layer below it (errors, model, robots for the thesis map, simulation,
+    support.text for the names it draws)."""
     tree = ast.parse(Path(plots.__file__).read_text(encoding="utf-8"))
     modules = set()
     for node in ast.walk(tree):
@@ -204,7 +205,7 @@ def test_plots_imports_no_domain_above_it() -> None:
             modules.add(node.module)
     ours = {n for n in modules if n.startswith("pa10ctl")}
     assert ours == {"pa10ctl.errors", "pa10ctl.model", "pa10ctl.robots.pa10",
-                    "pa10ctl.simulation"}
+                    "pa10ctl.simulation", "pa10ctl.support.text"}
 
 
 # -- PNG files: one draw, worker processes (issue 16 item 3: demo start-up) ---------------------
@@ -283,3 +284,18 @@ def test_write_result_reports_each_file(tmp_path) -> None:  # type: ignore[no-un
     names = [p.name for p in paths]
     assert names[:2] == ["log.npz", "summary.json"] and names[-1] == "viewer.html"
     assert sorted(names) == sorted(p.name for p in (tmp_path / "run").iterdir())
+
+
+def test_joint_names_are_drawn_as_written(log) -> None:  # type: ignore[no-untyped-def]
+    """A joint named with mathtext (from a description a user did not write) is drawn as its
+    text: the figure renders instead of failing in Matplotlib's math parser."""
+    meta = dict(log.meta)
+    try:
+        log.meta["robot"] = "other"
+        log.meta["joints"] = ["$\\x{$", "a$b$", "\\$", "S4", "S5", "W2"][: log.q.shape[1]]
+        fig = plots.joint_figure(log, "q")
+        assert fig.axes[0].get_ylabel() == "\\$\\x{\\$\n[rad]"
+        assert plots.figure_png(fig).startswith(PNG)
+    finally:
+        log.meta.clear()
+        log.meta.update(meta)

@@ -450,3 +450,17 @@ def test_streamed_conversion_memory_does_not_grow_with_the_program(  # type: ign
     assert peaks["streamed", 6000] < 1.2 * peaks["streamed", 1500]
     assert peaks["one-shot", 6000] > 3.0 * peaks["one-shot", 1500]
     assert peaks["streamed", 6000] < 0.25 * peaks["one-shot", 6000]
+
+
+def test_the_deviation_figure_draws_robot_names_as_written() -> None:
+    """Robot names come from descriptions: one with mathtext is drawn as text, not parsed."""
+    from dataclasses import replace
+
+    from pa10ctl.plots import figure_png
+    from pa10ctl.replacement.figures import deviation_figure
+
+    conv = programs.convert(np.array([[10.0, 20.0, -10.0, 5.0, -40.0, 30.0]]) * DEG, "ux150",
+                            "bx100l", "exact")
+    fig = deviation_figure(replace(conv, source="$\\x{$", target="a\nb"))
+    assert fig.texts[0].get_text().startswith("TCP deviation \\$\\x{\\$ -> a\\x0ab")
+    assert figure_png(fig).startswith(b"\x89PNG")
