@@ -92,7 +92,7 @@ _BREAK = re.compile(r"\r\n|\n|\r")
 
 
 # -- data -----------------------------------------------------------------------------------------
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Line:
     """One physical line of the file.
 
@@ -107,7 +107,7 @@ class Line:
     ending: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class _Point:
     name: str            # as written, without '#'
     line: int
@@ -119,7 +119,7 @@ class _Point:
         return self.name.lower()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class JointPoint(_Point):
     """A ``.JOINTS`` entry; ``values[:6]`` are the joint values [deg]."""
 
@@ -129,7 +129,7 @@ class JointPoint(_Point):
         return np.array(self.values[:_N_JOINTS])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class TransPoint(_Point):
     """A ``.TRANS`` entry; ``values[:6]`` are X, Y, Z [mm] and O, A, T [deg]."""
 
@@ -139,7 +139,7 @@ class TransPoint(_Point):
         return np.array(self.values[:_N_JOINTS])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Statement:
     """A program line that is an instruction (not blank, not only a comment or a label).
 
@@ -155,7 +155,7 @@ class Statement:
     argument: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Motion(Statement):
     """A ``JMOVE``/``LMOVE`` [AS ch. 6].
 
@@ -171,7 +171,7 @@ class Motion(Statement):
     joint: bool = False
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class AsProgram:
     """A ``.PROGRAM`` block: its name, argument list, first and last (``.END``) line, statements."""
 
@@ -187,7 +187,7 @@ class AsProgram:
         return tuple(s for s in self.statements if isinstance(s, Motion))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class AsFile:
     """A parsed save file (see the module docstring).
 
