@@ -72,8 +72,8 @@ def _replace_as(args: argparse.Namespace, options: dict[str, Any]) -> int:
     res = done.conversion
     pages = []
     if done.segment is not None and done.overlay_max_deviation is not None:
-        pages.append(f"wrote {args.html}: {done.segment.label} with both robots (largest TCP "
-                     f"distance {done.overlay_max_deviation * 1000:.4g} mm)")
+        pages.append(f"wrote {args.html}: {terminal_text(done.segment.label)} with both robots "
+                     f"(largest TCP distance {done.overlay_max_deviation * 1000:.4g} mm)")
     summary = {"output": str(args.output), "report": args.report,
                "written": [str(p) for p in done.written], "header": list(res.header),
                "segments_failed": [f"{c.label}: {c.reason}" for c in res.failed],
