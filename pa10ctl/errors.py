@@ -122,7 +122,28 @@ class InputFileError(InputError):
         self.received = reason
 
 
-class OutputIsInput(InputError):
+class OutputConflict(InputError):
+    """An output path that clashes with another path of the same run: a usage error, the
+    command line exits with status 2."""
+
+
+class OutputNamedTwice(OutputConflict):
+    """Two outputs of one run name the same file (one would overwrite the other).
+
+    Attributes:
+        argument: the second output's argument (``"--report"``).
+        other_argument: the first output's argument (``"-o"``).
+        path: the path as given.
+    """
+
+    def __init__(self, argument: str, path: str, other_argument: str) -> None:
+        super().__init__(argument, "a file that no other output of the run names",
+                         f"{path}, also the {other_argument}")
+        self.other_argument = other_argument
+        self.path = path
+
+
+class OutputIsInput(OutputConflict):
     """An output path names a file that the same run reads (the input would be destroyed).
 
     A usage error: the command line exits with status 2.

@@ -15,6 +15,7 @@ from pa10ctl.errors import AsProgramError, InputError, ProgramError
 from pa10ctl.replacement import as_program as asp
 from pa10ctl.replacement.as_conversion import _oat_matrix, _oat_values, convert_as
 from pa10ctl.replacement.program_csv import parse_program
+from pa10ctl.replacement.segments import MAX_SAMPLES
 
 DATA = Path(__file__).parent / "data"
 CELL = (DATA / "cell.as").read_text(encoding="utf-8")
@@ -261,9 +262,10 @@ def test_samples_beyond_the_bound_are_a_usage_error_before_any_work(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     src = tmp_path / "pg0.as"
     src.write_text(PG0)
-    assert main(["replace", str(src), "-o", str(tmp_path / "o.as"),
-                 "--samples", str(10**12)]) == 2
-    assert "an integer from 2 to 10001" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as info:  # argparse's usage error, before any work
+        main(["replace", str(src), "-o", str(tmp_path / "o.as"), "--samples", str(10**12)])
+    assert info.value.code == 2
+    assert f"an integer in [2, {MAX_SAMPLES}]" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == [src]
 
 

@@ -314,6 +314,10 @@ def _fuzz_once(subcommand: str, tokens: list[str], folder: Path) -> None:
     ["fuzz", "--inputs", "-3"],
     ["fuzz", "--inputs", "0"],
     ["fuzz", "--minutes", "nan"],
+    ["fuzz", "--minutes", "inf"],
+    ["fuzz", "--inputs", "1000000000"],
+    ["fuzz", "--time-limit", "nan"],
+    ["fuzz", "--time-limit", "0"],
     ["fuzz", "--targets", "nothing"],
 ])
 def test_bad_values_exit_2_with_a_usage_line(args: list[str], tmp_path: Path,
@@ -705,6 +709,22 @@ def test_a_bad_output_writes_nothing(args: list[str], message: str, tmp_path: Pa
     assert {p.name: p.read_bytes() if p.is_file() else None for p in tmp_path.iterdir()} == {
         **before, "folder": None}  # not the report, its plot, the page nor the program
     assert list((tmp_path / "folder").iterdir()) == []
+
+
+@pytest.mark.parametrize("args", [
+    ["replace", "pg0.csv", "-o", "x.md", "--report", "x.md"],
+    ["replace", "cell.as", "-o", "x.as", "--report", "x.as"],
+    ["place", "pg0.csv", "--report", "x.png", "--plot", "x.png"],
+])
+def test_two_outputs_naming_one_file_are_a_usage_error(
+        args: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    before = _workspace(tmp_path)
+    status, out, err = _main(args, capsys)
+    assert status == 2 and out == "", err
+    assert "expected a file that no other output of the run names" in err.splitlines()[-1]
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
 
 
 def test_an_as_conversion_writes_its_whole_set(tmp_path: Path,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -97,3 +98,23 @@ def test_cli_place(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = capsys.readouterr().out
     assert "| rank | x [mm] |" in out and rep.read_text() == out
     assert png.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("name", ["#<img src=x onerror=alert(1)>", "#a|b", "#[x](y)", "#p\x1b[2J"])
+def test_report_escapes_point_names(name: str) -> None:
+    """A point name from a program is text in the Markdown report: no tag, cell or link."""
+    q = ((MIDDLE + [100.0, 0, 0, 0, 0, 0]) * DEG)[None]
+    bounds = pl.Bounds(x=(0.0, 0.0), y=(0.0, 0.0), yaw=(-math.pi, math.pi))
+    res = pl.search_placement((q, [name]), "bx100l", "bx100l", bounds, ("joint",), seed=3,
+                              candidates=10, refine=1, tol=1e-3)
+    text = pl.placement_report(res)
+    rows = [line for line in text.splitlines() if line.startswith("| 1 |")]
+    header = text.splitlines()[6]
+
+    def cells(line: str) -> int:  # table cells: the pipes Markdown does not read as escaped
+        return len(re.findall(r"(?<!\\)\|", line))
+
+    assert len(rows) == 1 and cells(rows[0]) == cells(header)
+    assert "<img" not in text and "\x1b" not in text
+    assert "](" not in text.replace("\\](", "")  # a link would need an unescaped ](
+

@@ -283,7 +283,9 @@ def test_write_result_reports_each_file(tmp_path) -> None:  # type: ignore[no-un
     assert seen == [(k, len(paths)) for k in range(1, len(paths) + 1)]
     names = [p.name for p in paths]
     assert names[:2] == ["log.npz", "summary.json"] and names[-1] == "viewer.html"
-    assert sorted(names) == sorted(p.name for p in (tmp_path / "run").iterdir())
+    record = ".pa10ctl-outputs.json"  # the folder's record of what pa10ctl wrote there
+    assert sorted(names) == sorted(p.name for p in (tmp_path / "run").iterdir()
+                                   if p.name != record)
 
 
 def test_joint_names_are_drawn_as_written(log) -> None:  # type: ignore[no-untyped-def]

@@ -28,16 +28,16 @@ from typing import Any
 
 from pa10ctl.cli.arguments import _path, _Usage
 from pa10ctl.cli.parser import get_argument_parser
-from pa10ctl.errors import InputError, InputFileError, OutputIsInput, Pa10ctlError, Pa10ctlWarning
+from pa10ctl.errors import InputError, InputFileError, OutputConflict, Pa10ctlError, Pa10ctlWarning
 from pa10ctl.support.files import Terminated, inputs_of_run
-from pa10ctl.support.text import terminal_text
+from pa10ctl.support.text import line_text
 
 __all__ = ["get_argument_parser", "main", "run"]
 
 
 def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
                   file: Any = None, line: str | None = None) -> None:
-    print(f"pa10ctl: warning: {terminal_text(str(message))}", file=sys.stderr)
+    print(f"pa10ctl: warning: {line_text(str(message))}", file=sys.stderr)
 
 
 def _argument_names(parser: argparse.ArgumentParser) -> set[str]:
@@ -59,7 +59,7 @@ def _normal(name: str) -> str:
 
 def _usage_error(parser: argparse.ArgumentParser, message: str) -> int:
     parser.print_usage(sys.stderr)
-    print(f"{parser.prog}: error: {terminal_text(message)}", file=sys.stderr)
+    print(f"{parser.prog}: error: {line_text(message)}", file=sys.stderr)
     return 2
 
 
@@ -83,15 +83,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         if args.debug:
             raise
-        if isinstance(exc, OutputIsInput) or (not isinstance(exc, InputFileError) and _normal(
+        if isinstance(exc, OutputConflict) or (not isinstance(exc, InputFileError) and _normal(
                 str(exc.argument)) in _argument_names(sub)):
             return _usage_error(sub, str(exc))
-        print(f"{name}: error: {terminal_text(str(exc))}", file=sys.stderr)
+        print(f"{name}: error: {line_text(str(exc))}", file=sys.stderr)
         return 1
     except Pa10ctlError as exc:
         if args.debug:
             raise
-        print(f"{name}: error: {terminal_text(str(exc))}", file=sys.stderr)
+        print(f"{name}: error: {line_text(str(exc))}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print(f"{name}: interrupted", file=sys.stderr)
@@ -102,14 +102,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:
         if args.debug:
             raise
-        print(f"{name}: error: {terminal_text(str(exc.strerror or exc))}: "
-              f"{terminal_text(str(getattr(exc, 'filename', '') or ''))}", file=sys.stderr)
+        print(f"{name}: error: {line_text(str(exc.strerror or exc))}: "
+              f"{line_text(str(getattr(exc, 'filename', '') or ''))}", file=sys.stderr)
         return 1
     except (Exception, RecursionError) as exc:  # a bug: one line, the traceback with --debug
         if args.debug:
             raise
         print(f"{name}: internal error: {type(exc).__name__}: "
-              f"{terminal_text(str(exc)).splitlines()[0] if str(exc) else ''} "
+              f"{line_text(str(exc).splitlines()[0]) if str(exc) else ''} "
               "(please report it; --debug shows the traceback)", file=sys.stderr)
         return 1
 

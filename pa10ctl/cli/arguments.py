@@ -115,9 +115,12 @@ MAX_SKEW_SAMPLES = 100_000
 MAX_SEED = 2**64 - 1
 
 
-MAX_SEGMENT_SAMPLES = 10_000
-"""``replace --samples`` bound: samples per AS segment check (each sample of each segment is kept
-in the result and drawn, about 100 bytes and an inverse kinematics each)."""
+def _segment_samples(text: str) -> int:
+    """``replace --samples``: samples per AS segment check, bounded by the library's
+    :data:`pa10ctl.replacement.segments.MAX_SAMPLES` (imported only when the option is given)."""
+    from pa10ctl.replacement.segments import MAX_SAMPLES
+
+    return _integer(2, MAX_SAMPLES)(text)
 
 
 MAX_SEGMENT_TOLERANCE_MM = 10_000.0

@@ -11,7 +11,6 @@ from pa10ctl.cli.arguments import (
     MAX_PLACEMENT_CANDIDATES,
     MAX_PLACEMENT_TOP,
     MAX_SEED,
-    MAX_SEGMENT_SAMPLES,
     MAX_SEGMENT_TOLERANCE_MM,
     MAX_SKEW_SAMPLES,
     ROBOT_HELP,
@@ -20,6 +19,7 @@ from pa10ctl.cli.arguments import (
     _number,
     _path,
     _scheduler,
+    _segment_samples,
 )
 from pa10ctl.cli.replace import cmd_place, cmd_replace
 from pa10ctl.cli.robot import cmd_dynamics, cmd_fk, cmd_ik, cmd_mjcf, cmd_skew, cmd_urdf, cmd_view
@@ -205,7 +205,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         "steps")
     p.add_argument("--torques-plot", type=_path,
                    help="PNG path (default <report stem>_torques.png)")
-    p.add_argument("--samples", type=_integer(2, MAX_SEGMENT_SAMPLES), default=101,
+    p.add_argument("--samples", type=_segment_samples, default=101,
                    help="AS: samples per segment check, ends included")
     p.add_argument("--segment", type=_integer(1, 2**31 - 1), metavar="LINE",
                    help="AS: the motion (its line number) --html plays with both robots "

@@ -50,6 +50,7 @@ from pa10ctl.replacement.conversion import _closed_form, _wrap_near, convert
 from pa10ctl.replacement.program_csv import read_program
 from pa10ctl.replacement.torques import _limit, _motion, _times
 from pa10ctl.support.arrays import Array
+from pa10ctl.support.text import markdown_text
 
 __all__ = ["Bounds", "Placement", "PlacementSearch", "placement_matrix", "evaluate",
            "search_placement", "program_points", "placement_figure", "placement_report",
@@ -321,7 +322,8 @@ def _range(pair: tuple[float, float], k: float) -> str:
 
 def placement_report(res: PlacementSearch) -> str:
     """Markdown: set-up and the best placements with their margins (and failing points)."""
-    lines = [f"# Placement of {res.target} replacing {res.source}", "",
+    md = markdown_text
+    lines = [f"# Placement of {md(res.target)} replacing {md(res.source)}", "",
              f"- base pose of the new robot in the old one's base frame, B = Trans(x, y, z) "
              f"Rz(yaw); search box x {_range(res.bounds.x, 1000)} mm, y "
              f"{_range(res.bounds.y, 1000)} mm, yaw {_range(res.bounds.yaw, 1 / DEG)} deg, z "
@@ -334,9 +336,9 @@ def placement_report(res: PlacementSearch) -> str:
              "|---|---|---|---|---|---|" + "---|" * len(res.criteria) + "---|"]
     for i, p in enumerate(res.best, 1):
         cells = " | ".join(f"{p.margins.get(c, float('nan')):.4g}" for c in res.criteria)
-        note = p.worst or ""
+        note = md(p.worst or "")
         if p.failing:
-            note = "fails: " + ", ".join(p.failing)
+            note = "fails: " + ", ".join(md(f) for f in p.failing)
         lines.append(f"| {i} | {p.x * 1000:.1f} | {p.y * 1000:.1f} | {p.yaw / DEG:.2f} | "
                      f"{p.z * 1000:.1f} | {p.margin:.4g} | {cells} | {note} |")
     return "\n".join(lines) + "\n"

@@ -59,7 +59,7 @@ from pathlib import Path
 from types import FrameType
 from typing import Any, BinaryIO
 
-from pa10ctl.errors import InputError, InputFileError, OutputIsInput
+from pa10ctl.errors import InputError, InputFileError, OutputIsInput, OutputNamedTwice
 
 __all__ = [
     "DEFAULT_MAX_INPUT_BYTES",
@@ -259,9 +259,9 @@ def check_outputs(paths: Sequence[str | os.PathLike[str]],
         (``None``: it does not exist yet).
 
     Raises:
-        InputError: a path is empty, is a folder, or its folder does not exist, or two outputs
-            are the same file.
+        InputError: a path is empty, is a folder, or its folder does not exist.
         OutputIsInput: a path names one of the inputs.
+        OutputNamedTwice: two outputs are the same file.
     """
     names = _arguments(argument, len(paths))
     checked: list[tuple[Path, int | None]] = []
@@ -281,8 +281,7 @@ def check_outputs(paths: Sequence[str | os.PathLike[str]],
         key: tuple[int, int] | Path = (info.st_dev, info.st_ino) if info is not None else \
             Path(os.path.abspath(target))
         if key in seen and (mode is None or stat.S_ISREG(mode)):
-            raise InputError(name, "a file that no other output of the run names",
-                             f"{out}, also the {seen[key]}")
+            raise OutputNamedTwice(name, str(out), seen[key])
         seen[key] = name
         checked.append((target, mode))
     return checked

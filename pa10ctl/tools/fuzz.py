@@ -886,6 +886,14 @@ class FuzzReport:
                              for c in self.failures]}
 
 
+MAX_INPUTS = 100_000_000
+"""Most cases one campaign runs (a 10-minute campaign runs about 10^5)."""
+MAX_MINUTES = 24 * 60.0
+"""Longest campaign [min]: a day."""
+MAX_TIME_LIMIT_S = 3600.0
+"""Longest ``time_limit`` [s]."""
+
+
 def run_fuzz(inputs: int | None = None, minutes: float | None = None, seed: int = 0,
              targets: Sequence[str] = TARGETS, time_limit: float = 1.0, keep: int = 50,
              folder: str | Path | None = None,
@@ -905,7 +913,9 @@ def run_fuzz(inputs: int | None = None, minutes: float | None = None, seed: int 
             two when both are given).
 
     Raises:
-        InputError: unknown target, or neither a positive ``inputs`` nor ``minutes``.
+        InputError: unknown target, neither ``inputs`` nor ``minutes`` within its bounds
+            (:data:`MAX_INPUTS`, :data:`MAX_MINUTES`), or ``time_limit`` outside
+            (0, :data:`MAX_TIME_LIMIT_S`].
     """
     from pa10ctl.errors import InputError
 
@@ -914,9 +924,12 @@ def run_fuzz(inputs: int | None = None, minutes: float | None = None, seed: int 
         raise InputError("targets", f"some of {', '.join(TARGETS)}", repr(list(targets)))
     if inputs is None and minutes is None:
         inputs = 300
-    if (inputs is not None and inputs < 1) or (minutes is not None and not minutes > 0):
-        raise InputError("inputs, minutes", "a positive number of inputs or minutes",
-                         f"{inputs}, {minutes}")
+    if (inputs is not None and not 1 <= inputs <= MAX_INPUTS) or (
+            minutes is not None and not 0.0 < minutes <= MAX_MINUTES):
+        raise InputError("inputs, minutes", f"a number of inputs from 1 to {MAX_INPUTS} or of "
+                         f"minutes in (0, {MAX_MINUTES:g}]", f"{inputs}, {minutes}")
+    if not 0.0 < time_limit <= MAX_TIME_LIMIT_S:
+        raise InputError("time_limit", f"a time in (0, {MAX_TIME_LIMIT_S:g}] s", f"{time_limit}")
     t0 = time.monotonic()
     deadline = None if minutes is None else t0 + 60.0 * minutes
     rnd = random.Random(seed)
