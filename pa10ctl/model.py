@@ -41,7 +41,7 @@ from pa10ctl.errors import (
 from pa10ctl.support.arrays import Array, as_vector
 from pa10ctl.support.files import read_text_input
 
-__all__ = ["Robot", "load", "as_robot", "available_robots", "ROBOTS_DIR"]
+__all__ = ["Robot", "load", "as_robot", "available_robots", "ROBOTS_DIR", "UNIT_TOLERANCE"]
 
 ROBOTS_DIR = Path(__file__).resolve().parent / "robots"
 
@@ -50,6 +50,21 @@ _ERD_TOOL_FRAMES = {
     "ur3": "tool0", "ur5": "tool0", "ur10": "tool0", "panda": "panda_hand", "iiwa": "iiwa_link_7",
     "kinova": "EndEffector",
 }
+
+
+#: | |x|^2 - 1 | allowed for the unit-vector part of a joint's configuration (see Robot.check_q):
+#: round-off of a normalised pair or quaternion is ~1e-16; 1e-9 leaves room for values printed
+#: with 10 digits and refuses anything that is not meant to be unit
+UNIT_TOLERANCE = 1e-9
+
+# joints whose configuration holds a unit vector: (type name prefix, offset in q, size)
+_UNIT_BLOCKS = (
+    ("JointModelRUB", 0, 2),                          # continuous revolute: (cos, sin)
+    ("JointModelRevoluteUnboundedUnaligned", 0, 2),
+    ("JointModelSpherical", 0, 4),                    # quaternion (x, y, z, w)
+    ("JointModelFreeFlyer", 3, 4),                    # position, then the quaternion
+    ("JointModelPlanar", 2, 2),                       # x, y, then (cos, sin)
+)
 
 
 @dataclass(frozen=True)
@@ -195,11 +210,45 @@ class Robot:
         return as_vector(value, argument, n, context=f" for robot '{self.name}' ({joints})")
 
     def check_q(self, q: object, argument: str = "q", limits: bool = False) -> Array:
-        """Validate a configuration; with ``limits=True`` raise JointLimitError outside limits."""
+        """Validate a configuration; with ``limits=True`` raise JointLimitError outside limits.
+
+        A joint whose configuration is a unit vector (a continuous joint: ``(cos, sin)``, two
+        entries for one velocity; a quaternion of a spherical or free joint) must be given one:
+        ``| |x|^2 - 1 | <=`` :data:`UNIT_TOLERANCE`, else a rotation that is not orthonormal would
+        follow.
+
+        Raises:
+            InputError: wrong size, non-finite values, or a joint's unit vector that is not one
+                (naming the joint and its values).
+        """
         arr = self.check_vector(q, argument, self.nq)
+        for name, start, size in self._unit_blocks():
+            block = arr[start:start + size]
+            if abs(float(block @ block) - 1.0) > UNIT_TOLERANCE:
+                kind = "(cos, sin) pair" if size == 2 else "unit quaternion"
+                raise InputError(f"{argument} of joint '{name}'",
+                                 f"a {kind} (squared norm 1 within {UNIT_TOLERANCE:g}, "
+                                 f"entries {start} to {start + size - 1})",
+                                 f"{block.tolist()} (squared norm {float(block @ block):.9g})")
         if limits:
             self.check_limits(arr)
         return arr
+
+    def _unit_blocks(self) -> list[tuple[str, int, int]]:
+        """``(joint, first index, size)`` of the unit-vector blocks of ``q`` (see
+        :meth:`check_q`), found once per ``pin.Model`` object."""
+        cached = self.__dict__.get("_unit_blocks_of")
+        if cached is not None and cached[0] is self.model:
+            return cached[1]  # type: ignore[no-any-return]
+        blocks = []
+        for j in range(1, self.model.njoints):
+            joint = self.model.joints[j]
+            kind = joint.shortname()
+            for prefix, offset, size in _UNIT_BLOCKS:
+                if kind.startswith(prefix):
+                    blocks.append((str(self.model.names[j]), int(joint.idx_q) + offset, size))
+        self.__dict__["_unit_blocks_of"] = (self.model, blocks)
+        return blocks
 
     def check_v(self, v: object, argument: str = "v") -> Array:
         """Validate a velocity (or acceleration, torque) vector of size nv."""
@@ -223,10 +272,16 @@ class Robot:
         return bool(np.all(q >= self.lower - tol) and np.all(q <= self.upper + tol))
 
     def random_configuration(self, rng: np.random.Generator, margin: float = 0.0) -> Array:
-        """A uniformly random configuration within the limits (shrunk by ``margin`` per side)."""
+        """A uniformly random configuration within the limits (shrunk by ``margin`` per side);
+        the unit-vector blocks of continuous joints and quaternions are normalised."""
         lo = np.maximum(self.lower, -np.pi)
         hi = np.minimum(self.upper, np.pi)
-        return lo + margin + (hi - lo - 2 * margin) * rng.random(self.nq)
+        q = lo + margin + (hi - lo - 2 * margin) * rng.random(self.nq)
+        for _, start, size in self._unit_blocks():
+            block = q[start:start + size]
+            norm = float(np.linalg.norm(block))
+            q[start:start + size] = block / norm if norm > 0.0 else np.eye(size)[-1]
+        return q
 
     # -- closures -------------------------------------------------------------------------
     def constraint_models(self) -> list[pin.RigidConstraintModel]:

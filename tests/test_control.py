@@ -15,7 +15,8 @@ from pa10ctl.control import (
     SlotineLi,
     gain_matrix,
 )
-from pa10ctl.errors import InputError
+from pa10ctl.control.task_space import DEFAULT_DAMPING, DEFAULT_DAMPING_THRESHOLD
+from pa10ctl.errors import InputError, SimulationDiverged
 from pa10ctl.model import Robot
 from pa10ctl.simulation import simulate
 from pa10ctl.simulation.environment import ElasticWall, HumanPartner, PrescribedForce
@@ -370,7 +371,7 @@ def test_sparse_singularity_monitor_finds_the_same_minimum(load_robot) -> None: 
     logs = {}
     for every in (1, 10):
         ctrl = OperationalSpaceInverseDynamics(robot, thesis_line(robot), 100.0, 20.0,
-                                               sigma_every=every)
+                                               sigma_every=every, damping=0.0)  # the thesis'
         logs[every] = simulate(robot, ctrl, 4.2, q0)
     s1, s10 = (logs[k].monitor_values("sigma_min") for k in (1, 10))
     assert int(np.argmin(s1)) == int(np.argmin(s10)) and s10.min() == pytest.approx(s1.min())
@@ -380,3 +381,45 @@ def test_sparse_singularity_monitor_finds_the_same_minimum(load_robot) -> None: 
         J = pin.computeFrameJacobian(robot.model, robot.model.createData(), log.q[k],
                                      robot.tool_frame_id, pin.LOCAL_WORLD_ALIGNED)
         assert s1[k] == pytest.approx(np.linalg.svd(J, compute_uv=False)[-1], rel=1e-9)
+
+
+def _singular_line(robot: Robot) -> tuple[np.ndarray, CartesianLine]:
+    """From q = 0.3 rad at every joint, the tool 0.1 m up in 1 s: a path through a singularity
+    (sigma_min falls to ~1e-5 on pa10_7c, ~2e-4 on panda)."""
+    q0 = np.full(robot.nq, 0.3)
+    pin.framesForwardKinematics(robot.model, robot.data, q0)
+    T = robot.data.oMf[robot.tool_frame_id]
+    p = T.translation.copy()
+    return q0, CartesianLine(p, p + np.array([0.0, 0.0, 0.1]), T.rotation.copy(), 1.0)
+
+
+TASK_LAWS = {
+    "operational_space": lambda r, line, **kw: OperationalSpaceInverseDynamics(r, line, 100.0,
+                                                                               20.0, **kw),
+    "impedance": lambda r, line, **kw: Impedance(r, line, 1.0, 20.0, 100.0, **kw),
+}
+
+
+@pytest.mark.parametrize("law", list(TASK_LAWS))
+@pytest.mark.parametrize("name", ["pa10_7c", "panda"])
+def test_task_space_laws_stay_bounded_through_a_singularity_by_default(load_robot, name,
+                                                                        law) -> None:
+    """By default the task-space laws damp near singularities: through the singular path the
+    run stays bounded (measured: kinetic energy at most 1.6 J on pa10_7c, 4.6 J on panda,
+    |qdot| below 12 rad/s), where the exact inverse, asked for with damping=0, diverges
+    (kinetic energy above 1e5 J within 0.5 s)."""
+    robot = load_robot(name)
+    q0, line = _singular_line(robot)
+    with pytest.raises(SimulationDiverged, match="kinetic energy") as info:
+        simulate(robot, TASK_LAWS[law](robot, line, damping=0.0), 2.0, q0)
+    assert info.value.time < 0.6
+    ctrl = TASK_LAWS[law](robot, line)
+    assert (ctrl.damping, ctrl.damping_threshold) == (DEFAULT_DAMPING, DEFAULT_DAMPING_THRESHOLD)
+    log = simulate(robot, ctrl, 2.0, q0)
+    data = robot.model.createData()
+    kinetic = max(pin.computeKineticEnergy(robot.model, data, q, v)
+                  for q, v in zip(log.q, log.v, strict=True))
+    assert kinetic < 10.0
+    assert np.abs(log.v).max() < 15.0
+    assert log.monitor_values("sigma_min").min() < 1e-3  # it did go through the singularity
+    assert log.monitor_values("damping").max() == pytest.approx(DEFAULT_DAMPING, rel=1e-3)

@@ -306,3 +306,70 @@ def test_cli_ik_other_robot_is_a_clean_error(capsys: pytest.CaptureFixture[str])
     assert main(argv) == 2  # a robot without the analytic inverse is a bad value: usage error
     err = capsys.readouterr().err
     assert "pa10" in err and "Traceback" not in err
+
+
+# -- continuous joints: (cos, sin) pairs ------------------------------------------------------
+
+def _kinova_q(robot: pa10ctl.Robot, angles: np.ndarray) -> np.ndarray:
+    """kinova's configuration for joint angles [rad] (joints 1, 4 and 6 continuous: (cos, sin))."""
+    q = np.zeros(robot.nq)
+    for j in range(1, robot.model.njoints):
+        joint = robot.model.joints[j]
+        a = angles[joint.idx_v]
+        if joint.nq == 2:
+            q[joint.idx_q:joint.idx_q + 2] = (np.cos(a), np.sin(a))
+        else:
+            q[joint.idx_q] = a
+    return q
+
+
+# (index in q, value): the continuous joint 1's pair scaled, joint 4's sine alone, joint 6's zero
+UNNORMALISED = [(0, 2.0), (1, 0.5), (4, 1.0001), (7, 0.0)]
+
+
+@pytest.mark.parametrize(("index", "factor"), UNNORMALISED)
+@pytest.mark.parametrize("entry", ["frame_placement", "fk", "jacobian", "controller",
+                                   "simulate"])
+def test_a_continuous_joint_needs_a_unit_pair(load_robot, entry, index, factor) -> None:
+    from pa10ctl.control import PDGravity
+    from pa10ctl.simulation import simulate
+
+    robot = load_robot("kinova")
+    q = _kinova_q(robot, np.array([0.3, 2.9, 1.2, -0.4, 0.8, 0.1]))
+    kinematics.frame_placement(robot, q)  # a unit pair passes
+    q[index] = factor * q[index] if factor != 0.0 else 0.0
+    if index == 7:
+        q[8] = 0.0  # (0, 0): no angle at all
+    calls = {
+        "frame_placement": lambda: kinematics.frame_placement(robot, q),
+        "fk": lambda: kinematics.fk(robot, q),
+        "jacobian": lambda: kinematics.jacobian(robot, q),
+        "controller": lambda: PDGravity(robot, q, 10.0, 1.0),
+        "simulate": lambda: simulate(robot, None, 0.01, q),
+    }
+    with pytest.raises(InputError, match="squared norm 1") as info:
+        calls[entry]()
+    joint = {0: 1, 1: 1, 4: 4, 7: 6}[index]
+    assert f"j2s6s200_joint_{joint}" in info.value.argument
+
+
+def test_unit_pairs_within_the_tolerance_pass_and_give_a_rotation(load_robot) -> None:
+    from pa10ctl.model import UNIT_TOLERANCE
+
+    robot = load_robot("kinova")
+    q = _kinova_q(robot, np.array([0.3, 2.9, 1.2, -0.4, 0.8, 0.1]))
+    q[0:2] *= np.sqrt(1.0 + 0.9 * UNIT_TOLERANCE)  # inside the tolerance
+    R = kinematics.frame_placement(robot, q).rotation
+    np.testing.assert_allclose(R @ R.T, np.eye(3), rtol=0, atol=1e-9)
+    q[0:2] *= np.sqrt(1.0 + 2.0 * UNIT_TOLERANCE)  # outside
+    with pytest.raises(InputError):
+        kinematics.frame_placement(robot, q)
+
+
+def test_random_configurations_of_continuous_joints_are_unit_pairs(load_robot) -> None:
+    robot = load_robot("kinova")
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q = robot.random_configuration(rng)
+        robot.check_q(q)
+        assert pin.isNormalized(robot.model, q, 1e-12)

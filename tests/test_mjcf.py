@@ -6,6 +6,7 @@ represent is refused with nothing written."""
 from __future__ import annotations
 
 import warnings
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import mujoco
@@ -390,3 +391,88 @@ def test_frame_closure_is_a_weld() -> None:
     gap, angle, dq, travel = _fall(robot, m, ClosedChain(robot), np.array([0.0]), "tips")
     assert travel > 0.5
     assert gap < 1e-6 and angle < 1e-6 and dq < 1e-6, (gap, angle, dq)
+
+
+# -- names are data: the MJCF is an XML document built by an XML library -----------------------
+HOSTILE_NAMES = [
+    "x --> <!DOCTYPE m [<!ENTITY e 'boom'>]><mujoco model='&e;'> <!-- ",  # closes the comment
+    "a--b",                                                              # ill-formed comment
+    "ends-",                                                             # "--->" at the end
+    "<!DOCTYPE x>",
+    "R&D \"quoted\" 'single' <tag/>",
+    "]]> <![CDATA[ x ]]>",
+    "ünïcødé ☃ ロボット",
+]
+
+
+def _xml_tree(text: str) -> ET.Element:
+    """The parsed document, comments kept."""
+    return ET.fromstring(text, ET.XMLParser(target=ET.TreeBuilder(insert_comments=True)))
+
+
+def _strip_names(root: ET.Element, names: dict[str, str]) -> str:
+    """The document with the given names put back to the originals (for a semantic compare)."""
+    for el in root.iter():
+        for key, value in el.attrib.items():
+            for new, old in names.items():  # in order: derived names embed the joint's
+                value = value.replace(new, old)
+            el.set(key, value)
+    for comment in [c for c in root if c.tag is ET.Comment]:
+        root.remove(comment)
+    return ET.tostring(root, encoding="unicode")
+
+
+@pytest.mark.parametrize("name", HOSTILE_NAMES)
+def test_any_printable_name_round_trips_and_adds_no_markup(tmp_path: Path, name: str) -> None:
+    import json
+
+    joint = name.replace(" ", "_") + "_j1"  # a joint name of the same kind
+    text = EXTRAS.replace('name = "extras"', f"name = {json.dumps(name)}").replace(
+        'name = "j1"', f"name = {json.dumps(joint)}")
+    desc = pa10ctl.parse_description(text)
+    mjcf = description_to_mjcf(desc)
+    assert mjcf.startswith("<mujoco ")  # nothing before the root: no DOCTYPE, no entity
+    root = _xml_tree(mjcf)  # well-formed, one root
+    assert root.tag == "mujoco" and root.get("model") == name
+    comments = [c for c in root if c.tag is ET.Comment]
+    assert len(comments) == 1 and "--" not in str(comments[0].text)
+    assert [j.get("name") for j in root.iter("joint")][0] == joint
+    # the same document as the plain robot's, names aside, and MuJoCo loads it the same
+    plain = _xml_tree(description_to_mjcf(pa10ctl.parse_description(EXTRAS)))
+    assert _strip_names(root, {joint: "j1", name: "extras"}) == _strip_names(plain, {})
+    out = write_mjcf(_toml(tmp_path, text), tmp_path / "hostile.xml")
+    m, ref = mujoco.MjModel.from_xml_path(str(out)), mjcf_model(pa10ctl.parse_description(EXTRAS))
+    assert (m.nq, m.nbody, m.njnt, m.nu, m.neq) == (ref.nq, ref.nbody, ref.njnt, ref.nu, ref.neq)
+    np.testing.assert_array_equal(m.body_mass, ref.body_mass)
+    assert mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, 0) == joint
+    assert out.read_text(encoding="utf-8") == mjcf
+
+
+def _toml(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "robot.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("bad", ["a\x1bb", "bell\x07", "nul\x00", "line\nbreak", "rtl\u202eevil"])
+@pytest.mark.parametrize("where", ["robot", "joint"])
+def test_names_xml_cannot_hold_are_refused(bad: str, where: str) -> None:
+    import dataclasses
+
+    from pa10ctl.errors import InputError
+
+    desc = pa10ctl.parse_description(EXTRAS)
+    if where == "robot":
+        desc = dataclasses.replace(desc, name=bad)
+    else:
+        desc = dataclasses.replace(desc, joints=(dataclasses.replace(desc.joints[0], name=bad),
+                                                 *desc.joints[1:]))
+    with pytest.raises(InputError, match="printable") as info:
+        description_to_mjcf(desc)
+    assert info.value.argument == ("robot name" if where == "robot" else "joint 1 name")
+
+
+def test_the_plain_mjcf_keeps_its_header_comment() -> None:
+    text = description_to_mjcf(load_robot_description("pa10"))
+    root = _xml_tree(text)
+    assert root[0].tag is ET.Comment and "MuJoCo model of 'pa10'" in str(root[0].text)

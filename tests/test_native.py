@@ -16,6 +16,7 @@ import pytest
 
 import pa10ctl.native as native
 from pa10ctl import experiments
+from pa10ctl import load as pa10ctl_load
 from pa10ctl.control import (
     Admittance,
     Impedance,
@@ -366,3 +367,262 @@ def test_ctrl_c_stops_a_native_run(load_robot) -> None:
             simulate(robot, None, 60.0, experiments.thesis_start(robot), dt=1e-4)
     finally:
         killer.wait()
+
+
+# -- the boundary: every array handed to the native side is checked ----------------------------
+
+def _float32(n: int) -> np.ndarray:
+    return np.zeros(n, dtype=np.float32)
+
+
+def _read_only(n: int) -> np.ndarray:
+    a = np.zeros(n)
+    a.flags.writeable = False
+    return a
+
+
+# (argument, a bad value for a 6-joint arm, what the message says was received)
+BAD_STEP_ARRAYS = [
+    ("out", lambda: np.zeros(3), r"shape \(3,\)"),                      # short: was truncated
+    ("out", lambda: np.zeros(9), r"shape \(9,\)"),                      # long: got heap garbage
+    ("out", lambda: np.zeros(50_000_000 // 8), r"shape \(6250000,\)"),  # huge: segfaulted
+    ("out", lambda: _float32(6), "float32"),
+    ("out", lambda: np.zeros(6, dtype=int), "int64"),
+    ("out", lambda: np.zeros(12)[::2], "not C-contiguous"),
+    ("out", lambda: _read_only(6), "read-only"),
+    ("out", lambda: np.zeros((6, 1)), r"shape \(6, 1\)"),
+    ("out", lambda: [0.0] * 6, "a list"),
+    ("q", lambda: np.zeros(5), r"shape \(5,\)"),
+    ("q", lambda: _float32(6), "float32"),
+    ("v", lambda: np.zeros(7), r"shape \(7,\)"),
+    ("v", lambda: np.zeros(12)[::2], "not C-contiguous"),
+    ("wrench", lambda: np.zeros(3), r"shape \(3,\)"),
+    ("wrench", lambda: None, "a NoneType"),
+]
+
+
+@pytest.mark.parametrize("oracle", [False, True], ids=["native", "python"])
+@pytest.mark.parametrize("label", ["pdg_hold", "osid_zyz", "adm_const"])
+@pytest.mark.parametrize(("argument", "make_bad", "received"), BAD_STEP_ARRAYS)
+def test_step_arrays_are_checked_before_anything_is_written(load_robot, label, oracle, argument,
+                                                            make_bad, received) -> None:
+    robot = load_robot("pa10")
+    c = _controllers(robot)[label]()
+    if oracle:
+        c.python_oracle()
+    q0 = experiments.thesis_start(robot)
+    c.reset(q0, np.zeros(6))
+    args = {"q": q0.copy(), "v": np.zeros(6), "wrench": np.zeros(6), "out": np.full(6, 7.0)}
+    args[argument] = make_bad()
+    before = {k: np.array(v, copy=True) for k, v in args.items() if v is not None}
+    with pytest.raises(InputError, match=received) as info:
+        c.compute(0.1, args["q"], args["v"], args["wrench"], args["out"])
+    assert info.value.argument == argument
+    assert "float64" in info.value.expected and "C-contiguous" in info.value.expected
+    for k, v in before.items():  # nothing was written, not even the valid out
+        np.testing.assert_array_equal(np.asarray(args[k]), v)
+
+
+def test_the_valid_step_arrays_still_run_and_agree(load_robot) -> None:
+    robot = load_robot("pa10")
+    q0 = experiments.thesis_start(robot)
+    for label, make in _controllers(robot).items():
+        nat, py = make(), make().python_oracle()
+        for c in (nat, py):
+            c.reset(q0, np.zeros(6))
+        tn, tp = np.zeros(6), np.zeros(6)
+        nat.compute(0.1, q0, np.zeros(6), np.zeros(6), tn)
+        py.compute(0.1, q0, np.zeros(6), np.zeros(6), tp)
+        np.testing.assert_allclose(tn, tp, rtol=0, atol=TAU_TOL, err_msg=label)
+
+
+def _bad_binding_calls(robot: Any) -> dict[str, tuple[Callable[[], Any], str]]:
+    c = native.core()
+    nm = native.native_model(robot)
+    ctrl = PDGravity(robot, experiments.thesis_start(robot), 100.0, 10.0)
+    twin = ctrl._native
+    q, v = np.zeros(robot.nq), np.zeros(robot.nv)
+    ref = c.JointReference(0, q, np.zeros(6), 1.0, 0.0, 0, np.zeros(1), np.zeros((0, 6)),
+                           np.zeros((0, 6)), np.zeros((0, 6)), np.zeros((0, 6)))
+    line = native.twins.cartesian_line(CartesianLine([0.5, 0, 0.5], [0.5, 0.1, 0.5], np.eye(3),
+                                                     1.0))
+    eye6, eye = np.eye(6), np.eye(robot.nv)
+    task = (nm, line, 0, 0.0, 0.04, False, q, eye, eye, 10, 0.1)
+    return {
+        "rnea q": (lambda: nm.rnea(np.zeros(3), v, v), "q"),
+        "aba tau": (lambda: nm.aba(q, v, np.zeros(9)), "tau"),
+        "crba q": (lambda: nm.crba(np.zeros(2)), "q"),
+        "frame index": (lambda: nm.frame_placement(q, 10_000), "frame"),
+        "negative frame": (lambda: nm.frame_placement(q, -1), "frame"),
+        "reset v": (lambda: twin.reset(q, np.zeros(2)), "v"),
+        "time_step q": (lambda: c.time_step(twin, 0.0, np.zeros(2), v, np.zeros(6), 1), "q"),
+        "time_floor v": (lambda: c.time_floor(twin, q, np.zeros(20), 1), "v"),
+        "reference kind": (lambda: c.JointReference(7, q, q, 1.0, 0.0, 0, np.zeros(1),
+                                                    np.zeros((0, 6)), np.zeros((0, 6)),
+                                                    np.zeros((0, 6)), np.zeros((0, 6))), "kind"),
+        "via coefficients": (lambda: c.JointReference(2, q, q, 1.0, 0.0, 0, np.zeros(3),
+                                                      np.zeros((1, 6)), np.zeros((2, 6)),
+                                                      np.zeros((2, 6)), np.zeros((2, 6))),
+                             "a0, a1, a2, a3"),
+        "line law": (lambda: c.CartesianLine(np.zeros(3), np.zeros(3), np.eye(3), 1.0, 0.0, 9),
+                     "law"),
+        "reference size": (lambda: c.PDGravity(nm, c.JointReference(
+            0, np.zeros(4), np.zeros(4), 1.0, 0.0, 0, np.zeros(1), np.zeros((0, 4)),
+            np.zeros((0, 4)), np.zeros((0, 4)), np.zeros((0, 4))), eye, eye), "reference q0"),
+        "joint gain": (lambda: c.PDGravity(nm, ref, np.eye(3), eye), "kp"),
+        "task gain": (lambda: c.OperationalSpace(np.eye(3), eye6, *task, robot.tool_frame_id),
+                      "gain"),
+        "task frame": (lambda: c.OperationalSpace(eye6, eye6, *task, 99_999), "frame"),
+        "posture size": (lambda: c.OperationalSpace(eye6, eye6, nm, line, 0, 0.0, 0.04, True,
+                                                    np.zeros(2), eye, eye, 10, 0.1,
+                                                    robot.tool_frame_id), "posture"),
+        "model rows": (lambda: c.Model(*native._model_rows(robot.model)[:12], np.zeros(2),
+                                       *native._model_rows(robot.model)[13:]), "armature"),
+    }
+
+
+BINDING_CASES = ["rnea q", "aba tau", "crba q", "frame index", "negative frame", "reset v",
+                 "time_step q", "time_floor v", "reference kind", "via coefficients", "line law",
+                 "reference size", "joint gain", "task gain", "task frame", "posture size",
+                 "model rows"]
+
+
+@pytest.mark.parametrize("case", BINDING_CASES)
+def test_every_binding_checks_its_arrays(load_robot, case) -> None:
+    call, argument = _bad_binding_calls(load_robot("pa10"))[case]
+    with pytest.raises(InputError) as info:
+        call()
+    assert info.value.argument == argument
+
+
+def test_the_compiled_loop_checks_the_log_it_writes(load_robot) -> None:
+    robot = load_robot("pa10")
+    q0 = experiments.thesis_start(robot)
+    log = SimLog.allocate(11, robot.nq, robot.nv, (), {})
+    from pa10ctl.simulation import compiled
+
+    short = SimLog.allocate(5, robot.nq, robot.nv, (), {})
+    log.tau = short.tau  # 5 rows where the run writes 11
+    with pytest.raises(InputError, match="log.tau"):
+        compiled.run(robot, None, None, None, q0, np.zeros(6), 10, 1, 1e-3, 1e-3, "rk4", None,
+                     1e5, None, log, lambda *a: SimulationDiverged(0, 0.0, None, "", log))
+    assert np.isnan(short.tau).all()  # nothing was written
+
+
+# -- the compiled law never differs from the Python one -----------------------------------------
+
+FIXED = [("pdg_hold", "kp"), ("pdg_hold", "kd"), ("jid_poly", "trajectory"), ("slotine", "lam"),
+         ("osid_zyz", "kp"), ("osid_dls", "damping"), ("osid_zyz", "posture"),
+         ("imp_fm", "md"), ("imp_fm", "force_measurement"), ("adm_const", "da"),
+         ("adm_ikeura", "kp_inner"), ("osid_log", "robot")]
+
+
+@pytest.mark.parametrize(("label", "name"), FIXED)
+def test_parameters_are_fixed_after_construction(load_robot, label, name) -> None:
+    robot = load_robot("pa10")
+    c = _controllers(robot)[label]()
+    before = getattr(c, name)
+    with pytest.raises(InputError, match="new controller") as info:
+        setattr(c, name, 2.0 * before if isinstance(before, np.ndarray) else before)
+    assert info.value.argument == f"{type(c).__name__}.{name}"
+    assert getattr(c, name) is before
+
+
+@pytest.mark.parametrize(("label", "name"), [("pdg_hold", "kp"), ("osid_zyz", "kd"),
+                                             ("imp_fm", "kp"), ("adm_const", "ma"),
+                                             ("pdg_hold", "ref")])
+def test_gain_arrays_are_read_only(load_robot, label, name) -> None:
+    c = _controllers(load_robot("pa10"))[label]()
+    array = getattr(c, name) if name != "ref" else c.ref.q
+    with pytest.raises(ValueError, match="read-only"):
+        array[...] = 1e4
+
+
+def test_the_273_newton_metre_case_kp_cannot_be_changed_behind_the_twin(load_robot) -> None:
+    """The reported case: kp raised after construction moved the Python law by 273 N m and not
+    the compiled one; the assignment is refused, so both keep the law they were built with."""
+    robot = load_robot("pa10")
+    q0 = experiments.thesis_start(robot)
+    nat = PDGravity(robot, q0 + 0.2, 100.0, 10.0)
+    py = PDGravity(robot, q0 + 0.2, 100.0, 10.0).python_oracle()
+    for c in (nat, py):
+        with pytest.raises(InputError):
+            c.kp = 1000.0 * np.eye(6)
+    tn, tp = np.zeros(6), np.zeros(6)
+    nat.compute(0.0, q0, np.zeros(6), np.zeros(6), tn)
+    py.compute(0.0, q0, np.zeros(6), np.zeros(6), tp)
+    np.testing.assert_allclose(tn, tp, rtol=0, atol=1e-10)
+
+
+def _changes() -> dict[str, Callable[[pin.Model], None]]:
+    def gravity(m: pin.Model) -> None:
+        m.gravity.linear = np.array([1.5, -2.0, -3.71])  # Mars, tilted
+
+    def armature(m: pin.Model) -> None:
+        m.armature = np.array(m.armature) + 0.3
+
+    def payload(m: pin.Model) -> None:
+        last = m.njoints - 1
+        m.inertias[last] = m.inertias[last] + pin.Inertia(4.0, np.array([0.0, 0.0, 0.1]),
+                                                          0.01 * np.eye(3))
+
+    def placement(m: pin.Model) -> None:
+        M = m.jointPlacements[3]  # a longer upper arm
+        m.jointPlacements[3] = pin.SE3(M.rotation, M.translation + np.array([0.05, 0.02, 0.0]))
+
+    return {"gravity": gravity, "armature": armature, "payload": payload,
+            "placement": placement}
+
+
+@pytest.mark.parametrize("change", list(_changes()))
+@pytest.mark.parametrize("label", ["pdg_hold", "jid_poly", "slotine", "osid_zyz", "osid_dls",
+                                   "imp_fm", "adm_ikeura"])
+def test_a_model_changed_after_construction_is_followed_by_both_laws(label, change) -> None:
+    """robot.model changed in place after the controllers were built (gravity by 273 N m in the
+    reported case): the next native step uses the new values, equal to the Python law."""
+    robot = pa10ctl_load("pa10")  # a robot of its own: the session's robots stay as loaded
+    q0 = experiments.thesis_start(robot)
+    nat = _controllers(robot)[label]()
+    py = _controllers(robot)[label]().python_oracle()
+    for c in (nat, py):
+        c.reset(q0, np.zeros(6))
+    unchanged = _controllers(pa10ctl_load("pa10"))[label]()  # on a robot left as loaded
+    unchanged.reset(q0, np.zeros(6))
+    q, v, h = q0 + 0.05, np.full(6, 0.1), np.array([1.0, -2.0, 0.5, 0.0, 0.1, 0.0])
+    for c in (nat, py, unchanged):  # one step before the change
+        c.compute(0.1, q, v, h, np.zeros(6))
+    _changes()[change](robot.model)
+    tn, tp, t_old = np.zeros(6), np.zeros(6), np.zeros(6)
+    nat.compute(0.2, q, v, h, tn)
+    py.compute(0.2, q, v, h, tp)
+    unchanged.compute(0.2, q, v, h, t_old)
+    np.testing.assert_allclose(tn, tp, rtol=0, atol=1e-10)
+    if not (label == "pdg_hold" and change == "armature"):  # PD + g(q) has no B(q)
+        assert np.abs(tn - t_old).max() > 1e-3  # the change reached the compiled law
+
+
+def test_compiled_simulate_follows_a_changed_gravity(monkeypatch) -> None:
+    """The plant of the compiled loop takes the gravity the Python loop reads: the same run to
+    1e-10 rad, and not the run of the old gravity (the controllers: the test above)."""
+    robot = pa10ctl_load("pa10")
+    q0 = experiments.thesis_start(robot)
+
+    def run() -> SimLog:  # a passive fall: the plant's gravity is all that moves the arm
+        return simulate(robot, None, 0.3, q0)
+
+    old = run()
+    robot.model.gravity.linear = np.array([0.0, 0.0, -1.62])  # the Moon
+    new = run()
+    assert np.abs(new.q - old.q).max() > 1e-2
+    py = _python_path(monkeypatch, run)
+    _assert_same_run(new, py)
+    np.testing.assert_allclose(native.native_model(robot).gravity[:3], [0.0, 0.0, -1.62],
+                               rtol=0, atol=0)
+
+
+def test_a_changed_model_structure_is_refused(load_robot) -> None:
+    robot = pa10ctl_load("pa10")
+    source = native.native_source(robot)
+    other = load_robot("pa10_7c").model
+    with pytest.raises(InputError, match="structure"):
+        source.native.assign(*native._model_rows(other))

@@ -87,6 +87,8 @@ class Admittance(TaskSpaceController):
     """
 
     monitor_names: tuple[str, ...] = ("sigma_min", "zyz_sin_theta", "damping", "admittance_damping")
+    parameters: tuple[str, ...] = TaskSpaceController.parameters + (
+        "ma", "da", "ka", "kp_inner", "kd_inner", "compensate_force")
 
     def __init__(
         self, robot: Robot, trajectory: CartesianLine, ma: object,

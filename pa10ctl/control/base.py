@@ -16,6 +16,14 @@ Each controller owns its own ``pin.Data`` (so it never clobbers the simulator's)
 work arrays, and exposes what the log should record: ``reference_position`` (the desired tool
 position [m], NaN when the controller has none) and ``monitor`` values named by
 ``monitor_names`` (for example ``sigma_min``, the smallest singular value of the Jacobian).
+
+The parameters of a shipped controller (its gains, reference, options: the names in its class's
+``parameters``) are fixed at construction: they are validated there and the compiled law is built
+from them, so assigning one afterwards raises :class:`~pa10ctl.errors.InputError` and the gain
+arrays are read-only; build a new controller instead. The model is followed instead: a
+``pin.Model`` changed in place (``robot.model.gravity``, inertias, armature, ...) is what the Python
+law reads at its next step, and the native model copies it again before its next step (see
+:mod:`pa10ctl.native`), so the compiled law and the Python law never differ.
 """
 
 from __future__ import annotations
@@ -132,7 +140,11 @@ class Controller(ABC):
     """
 
     monitor_names: tuple[str, ...] = ()
+    #: the attributes the law is built from, fixed at construction (see the module docstring)
+    parameters: tuple[str, ...] = ("robot", "model")
     _native: Any = None  # the native twin (see _native_twin); None: the Python law
+    _source: Any = None  # the native model's NativeSource (pa10ctl.native), kept in sync
+    _fixed = False  # True once a shipped controller is built: its parameters are fixed
 
     def __init__(self, robot: Robot) -> None:
         self.robot = robot
@@ -146,6 +158,15 @@ class Controller(ABC):
         self.reference_v = np.full(self.nv, np.nan)
         self.monitor = np.zeros(len(self.monitor_names))
 
+    def __setattr__(self, name: str, value: object) -> None:
+        """Refuse to change a parameter of a built shipped controller (module docstring)."""
+        if self._fixed and name in self.parameters:
+            raise InputError(f"{type(self).__name__}.{name}",
+                             "a new controller built with the new value (the parameters are "
+                             "validated at construction and the compiled law is built from "
+                             "them)", "an assignment after construction")
+        super().__setattr__(name, value)
+
     @property
     def native(self) -> bool:
         """True when :meth:`compute` runs the compiled law (see :mod:`pa10ctl.native`)."""
@@ -155,10 +176,11 @@ class Controller(ABC):
         """Build the native twin (shipped classes only) and let the log read its values."""
         from pa10ctl import native
 
-        if not native.available() or native.unsupported_joints(self.model):
-            return
         if "_native_law" not in vars(type(self)):  # a user's subclass may override the Python
             return                                 # law, so only a shipped class gets a twin
+        self._fix_parameters()
+        if not native.available() or native.unsupported_joints(self.model):
+            return
         try:
             twin = self._native_twin()
         except InputError:  # not representable natively: the Python law runs
@@ -167,8 +189,30 @@ class Controller(ABC):
             return
         self._python_views = {name: getattr(self, name) for name in _LOGGED}
         self._native = twin
+        self._source = native.native_source(self.robot)
         for name in _LOGGED:
             setattr(self, name, getattr(twin, name))
+
+    def _fix_parameters(self) -> None:
+        """Make the parameters' arrays read-only and refuse their assignment from now on."""
+        for name in self.parameters:
+            value = getattr(self, name, None)
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False
+        self._fixed = True
+
+    def _native_step(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
+        """The compiled step, on a native model equal to ``self.model`` now (its values copied
+        in again if the model changed in place)."""
+        self._source.sync()
+        self._native.compute(t, q, v, wrench, out)
+
+    def _check_step(self, q: Array, v: Array, wrench: Array, out: Array) -> None:
+        """The arrays of a Python step follow the native step's rule
+        (:func:`pa10ctl.native.check_step_arrays`)."""
+        from pa10ctl.native import check_step_arrays
+
+        check_step_arrays(self.nq, self.nv, q, v, wrench, out)
 
     def _native_twin(self) -> Any:
         """The compiled law of a shipped controller, built by the ``_native_law`` its class
@@ -187,8 +231,12 @@ class Controller(ABC):
             self._native = None
         return self
 
-    def reset(self, q: Array, v: Array) -> None:  # noqa: B027 - optional hook
-        """Reset internal states (filters, integrators) before a run starting at ``(q, v)``."""
+    def reset(self, q: Array, v: Array) -> None:
+        """Reset internal states (filters, integrators) before a run starting at ``(q, v)``;
+        a native twin's model takes the model's current values first."""
+        if self._native is not None:
+            self._source.sync()
+            self._native.reset(q, v)
 
     @abstractmethod
     def compute(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:

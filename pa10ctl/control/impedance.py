@@ -57,6 +57,9 @@ class Impedance(TaskSpaceController):
             ``sigma_watch``): see :class:`~pa10ctl.control.task_space.TaskSpaceController`.
     """
 
+    parameters: tuple[str, ...] = TaskSpaceController.parameters + (
+        "md", "kd", "kp", "force_measurement")
+
     def __init__(
         self, robot: Robot, trajectory: CartesianLine, md: object, kd: object, kp: object,
         force_measurement: bool = True, **options: Unpack[TaskSpaceOptions],

@@ -38,6 +38,8 @@ class JointSpaceController(Controller):
         InputError: a trajectory or configuration sized for another robot.
     """
 
+    parameters: tuple[str, ...] = Controller.parameters + ("trajectory", "ref")
+
     def __init__(self, robot: Robot, target: JointTarget) -> None:
         super().__init__(robot)
         self.trajectory: JointPolynomial | JointViaPoints | None
@@ -48,6 +50,7 @@ class JointSpaceController(Controller):
         else:
             self.trajectory = None
             self.ref.q[:] = robot.check_q(target, "target")
+            self.ref.q.flags.writeable = False  # the held target is a parameter
         # the log reads the reference through these (evaluated in place, no copy per step)
         self.reference_q = self.ref.q
         self.reference_v = self.ref.v
@@ -70,8 +73,9 @@ class JointSpaceController(Controller):
     def compute(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
         """The torque [N m] for time ``t`` [s]: the native law, or :meth:`python_step`."""
         if self._native is not None:
-            self._native.compute(t, q, v, wrench, out)
+            self._native_step(t, q, v, wrench, out)
         else:
+            self._check_step(q, v, wrench, out)
             self.python_step(t, q, v, wrench, out)
 
     @abstractmethod
@@ -100,6 +104,8 @@ class JointPDController(JointSpaceController):
         InputError: a trajectory or configuration sized for another robot, or a gain that is
             not positive definite.
     """
+
+    parameters: tuple[str, ...] = JointSpaceController.parameters + ("kp", "kd")
 
     def __init__(self, robot: Robot, target: JointTarget, kp: object, kd: object) -> None:
         super().__init__(robot, target)

@@ -38,6 +38,8 @@ class OperationalSpaceInverseDynamics(TaskSpaceController):
             ``sigma_watch``): see :class:`~pa10ctl.control.task_space.TaskSpaceController`.
     """
 
+    parameters: tuple[str, ...] = TaskSpaceController.parameters + ("kp", "kd")
+
     def __init__(
         self, robot: Robot, trajectory: CartesianLine, kp: object, kd: object,
         **options: Unpack[TaskSpaceOptions],

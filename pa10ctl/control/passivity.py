@@ -30,6 +30,8 @@ class SlotineLi(JointSpaceController):
         kd: K_D [N m s/rad] (positive definite).
     """
 
+    parameters: tuple[str, ...] = JointSpaceController.parameters + ("lam", "kd")
+
     def __init__(self, robot: Robot, trajectory: JointTarget, lam: object, kd: object) -> None:
         super().__init__(robot, trajectory)
         self.lam = gain_matrix(lam, self.nv, "lam")

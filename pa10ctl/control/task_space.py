@@ -21,15 +21,22 @@ written as the equations read: numpy vectors and matrices, ``T`` from
 :func:`pa10ctl.spatial.zyz_rate_matrix` and ``numpy.linalg.solve`` for every inverse.
 
 Singularities: the smallest singular value ``sigma_min`` of the geometric Jacobian is logged
-(monitor ``sigma_min``). With ``damping > 0`` a damped-least-squares solve is used, with the damping
+(monitor ``sigma_min``). By default (``damping = DEFAULT_DAMPING = 0.05``, ``damping_threshold =
+DEFAULT_DAMPING_THRESHOLD = 0.04``) a damped-least-squares solve is used, with the damping
 switched on smoothly below ``damping_threshold`` (``lambda^2 = damping^2 (1 - (sigma/eps)^2)``,
 Chiaverini 1997), ``alpha = J^T (J J^T + lambda^2 I)^{-1} b`` (the same vector as the damped SVD
-solution); ``sigma_min`` is then computed at every step because it sets ``lambda``. Without
-damping the square system is solved exactly by an LU factorisation with partial pivoting, as the
-thesis did, and ``sigma_min`` (an SVD, the costliest part of the step) is only a monitor: it is
-computed every ``sigma_every`` control steps (default 10), and at every step while its last value
-is below ``sigma_watch`` (default 0.1), so the approach to a singularity and its minimum are
-logged at the full control rate; in between, the monitor holds the last computed value.
+solution); ``sigma_min`` is then computed at every step because it sets ``lambda``. Above the
+threshold ``lambda = 0`` and the solve is the exact one; below it the law trades tool error for
+bounded joint accelerations, so a path through a singularity stays bounded (the exact inverse
+makes the joint accelerations grow like ``1/sigma_min``: an arm driven through one ends with its
+kinetic energy diverging; docs/control.md has the numbers).
+
+``damping=0.0`` asks for the exact inverse (the thesis' experiments pass it explicitly): the
+square system is solved by an LU factorisation with partial pivoting, as the thesis did, and
+``sigma_min`` (an SVD, the costliest part of the step) is only a monitor: it is computed every
+``sigma_every`` control steps (default 10), and at every step while its last value is below
+``sigma_watch`` (default 0.1), so the approach to a singularity and its minimum are logged at the
+full control rate; in between, the monitor holds the last computed value.
 
 Redundant arms (nv > 6, e.g. ``pa10_7c``): ``alpha = Jbar b + (I - Jbar J) alpha_0`` with the
 dynamically consistent inverse ``Jbar = B^{-1} J^T (J B^{-1} J^T + lambda^2 I)^{-1}`` (Khatib
@@ -69,11 +76,17 @@ from pa10ctl.native import twins
 from pa10ctl.spatial import wrap_angle, zyz_from_matrix, zyz_rate_matrix, zyz_rate_matrix_dot
 from pa10ctl.trajectory import CartesianLine, CartesianReference
 
-__all__ = ["Orientation", "TaskSpaceController", "TaskSpaceOptions", "zyz_rate_matrix_dot"]
+__all__ = ["DEFAULT_DAMPING", "DEFAULT_DAMPING_THRESHOLD", "Orientation", "TaskSpaceController",
+           "TaskSpaceOptions", "zyz_rate_matrix_dot"]
 
 Orientation = Literal["zyz", "log"]
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _ZYZ_DEGENERATE = 1e-12  # sin(theta) below which phi is set to 0 (as pa10ctl.spatial does)
+
+#: the default maximum DLS damping lambda_max [dimensionless, like sigma] (docs/control.md)
+DEFAULT_DAMPING = 0.05
+#: the default sigma_min below which the damping is switched on (docs/control.md)
+DEFAULT_DAMPING_THRESHOLD = 0.04
 
 
 class TaskSpaceOptions(TypedDict, total=False):
@@ -115,8 +128,10 @@ class TaskSpaceController(Controller):
         robot: the model used by the controller (nv >= 6).
         trajectory: the tool reference (world frame).
         orientation: ``"zyz"`` (thesis) or ``"log"``.
-        damping: maximum DLS damping lambda [dimensionless, like sigma]; 0 = exact solve.
-        damping_threshold: sigma_min below which damping is switched on.
+        damping: maximum DLS damping lambda [dimensionless, like sigma] (default
+            :data:`DEFAULT_DAMPING`); 0 = the exact inverse, as the thesis.
+        damping_threshold: sigma_min below which damping is switched on (default
+            :data:`DEFAULT_DAMPING_THRESHOLD`).
         posture: null-space posture for redundant arms (default: the configuration at reset).
         posture_kp: null-space stiffness K_Pn [1/s^2] (positive definite; see the module
             docstring for why a scalar is the safe choice).
@@ -131,6 +146,9 @@ class TaskSpaceController(Controller):
     """
 
     monitor_names: tuple[str, ...] = ("sigma_min", "zyz_sin_theta", "damping")
+    parameters: tuple[str, ...] = Controller.parameters + (
+        "trajectory", "orientation", "damping", "damping_threshold", "posture", "posture_kp",
+        "posture_kd", "sigma_every", "sigma_watch", "frame_id", "redundant")
 
     def __init__(
         self,
@@ -138,8 +156,8 @@ class TaskSpaceController(Controller):
         trajectory: CartesianLine,
         *,
         orientation: Orientation = "zyz",
-        damping: float = 0.0,
-        damping_threshold: float = 0.04,
+        damping: float = DEFAULT_DAMPING,
+        damping_threshold: float = DEFAULT_DAMPING_THRESHOLD,
         posture: object | None = None,
         posture_kp: float = 25.0,
         posture_kd: float = 10.0,
@@ -170,7 +188,7 @@ class TaskSpaceController(Controller):
         self.damping_threshold = float(damping_threshold)
         self.frame_id = robot.tool_frame_id
         self.redundant = self.nv > 6
-        self.posture = None if posture is None else robot.check_q(posture, "posture")
+        self._posture = None if posture is None else robot.check_q(posture, "posture")
         self.posture_kp = gain_matrix(posture_kp, self.nv, "posture_kp")
         self.posture_kd = gain_matrix(posture_kd, self.nv, "posture_kd")
         self.ref = CartesianReference()
@@ -188,6 +206,11 @@ class TaskSpaceController(Controller):
         self.T = zyz_rate_matrix(np.array([0.0, 0.5 * np.pi, 0.0]))  # T(phi) of the last step
         self.T_dot_rates = np.zeros(3)  # Tdot(phi, phidot) phidot of the last step
         self._zero = np.zeros(self.nv)
+
+    @property
+    def posture(self) -> Array | None:
+        """The null-space posture [rad] (None until :meth:`reset` when none was given)."""
+        return self._posture
 
     def _native_twin(self) -> Any:
         """:meth:`_native_law` on the native line (None: the core cannot represent the
@@ -209,10 +232,11 @@ class TaskSpaceController(Controller):
             SingularityError: the ZYZ rate matrix is singular (theta = 0 or pi).
         """
         if self._native is None:
+            self._check_step(q, v, wrench, out)
             self.python_step(t, q, v, wrench, out)
             return
         try:
-            self._native.compute(t, q, v, wrench, out)
+            self._native_step(t, q, v, wrench, out)
         except ArithmeticError as exc:
             raise _singular_zyz() from exc
 
@@ -224,11 +248,10 @@ class TaskSpaceController(Controller):
     def reset(self, q: Array, v: Array) -> None:
         """Take the posture from the start configuration if none was given; the next step
         computes ``sigma_min``."""
-        if self.posture is None:
-            self.posture = np.array(q, dtype=float)
+        if self._posture is None:
+            self._posture = np.array(q, dtype=float)
         self._sigma_countdown = 0
-        if self._native is not None:
-            self._native.reset(q, v)
+        super().reset(q, v)
 
     def update(self, t: float, q: Array, v: Array) -> None:
         """Reference, tool kinematics, pose error ``e = x_d - x`` and its rate at ``(t, q, v)``."""
@@ -305,10 +328,10 @@ class TaskSpaceController(Controller):
         Minv = pin.computeMinverse(self.model, self.data, q)
         Minv = np.triu(Minv) + np.triu(Minv, 1).T  # Pinocchio fills the upper triangle
         MJt = Minv @ J.T
-        if self.posture is None:
-            self.posture = np.array(q, dtype=float)
+        if self._posture is None:
+            self._posture = np.array(q, dtype=float)
         e_null = np.zeros(self.nv)
-        self.difference(q, self.posture, e_null)
+        self.difference(q, self._posture, e_null)
         a0 = self.posture_kp @ e_null - self.posture_kd @ v  # alpha_0
         out[:] = a0 + MJt @ np.linalg.solve(J @ MJt + lam2 * np.eye(6), b - J @ a0)
 

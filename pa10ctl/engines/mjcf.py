@@ -24,6 +24,11 @@ a mimic joint whose leader is locked (no leader in the model) or a locked mimic 
 moves, a closure whose two frames sit on one rigid body, and closures that leave a passive joint
 undetermined.
 
+The document is built and written by :mod:`xml.etree.ElementTree` (names are attribute values,
+escaped by it; the header comment goes through :func:`pa10ctl.support.text.xml_comment_text`), so
+any printable name round-trips and none can add markup. Names with control or format characters
+are refused (:class:`~pa10ctl.errors.InputError`), as the description reader refuses them.
+
 MuJoCo calls made here: ``MjModel.from_xml_string`` (the text is compiled before it is written).
 """
 
@@ -36,11 +41,13 @@ from pathlib import Path
 import numpy as np
 
 from pa10ctl.description import RobotDescription, load_description
+from pa10ctl.description.parse import name_problem
 from pa10ctl.description.urdf import description_to_urdf
 from pa10ctl.errors import ClosureError, EngineError, InputError
 from pa10ctl.model import ROBOTS_DIR, from_description
 from pa10ctl.spatial import Array, rpy_matrix
 from pa10ctl.support.files import write_output
+from pa10ctl.support.text import xml_comment_text
 
 __all__ = [
     "CLOSURE_SOLIMP", "CLOSURE_TIMECONST", "description_to_mjcf", "load_robot_description",
@@ -109,6 +116,19 @@ def load_robot_description(robot: str | Path) -> RobotDescription:
     raise InputError("robot", f"a pa10ctl robot ({names}) or a .toml description", repr(text))
 
 
+def _check_names(desc: RobotDescription) -> None:
+    """Every name written into the MJCF is one XML can hold: the description rule for names
+    (:func:`~pa10ctl.description.parse.name_problem`: no control or format characters), which
+    the TOML reader applies, checked again for a description built in code."""
+    names = [("robot name", desc.name), ("tool_frame", desc.tool_frame)]
+    names += [(f"joint {i + 1} name", row.name) for i, row in enumerate(desc.joints)]
+    names += [(f"closure {i + 1} name", c.name) for i, c in enumerate(desc.closures)]
+    for argument, name in names:
+        problem = name_problem(name)
+        if problem is not None:
+            raise InputError(argument, "a name of printable characters", f"{name!r}: {problem}")
+
+
 def _check_mimics(desc: RobotDescription) -> None:
     locked = {lk.joint for lk in desc.locks}
     for row in desc.moving_joints:
@@ -146,6 +166,7 @@ def description_to_mjcf(desc: RobotDescription, timestep: float = 1e-3,
     Raises:
         EngineError: what MuJoCo cannot represent (the joint or closure is named).
     """
+    _check_names(desc)
     _check_mimics(desc)
     robot = from_description(desc)
     urdf = ET.fromstring(description_to_urdf(desc).encode())
@@ -281,11 +302,12 @@ def description_to_mjcf(desc: RobotDescription, timestep: float = 1e-3,
         keyframe = ET.SubElement(root, "keyframe")
         order = [str(j.get("name")) for j in world.iter("joint")]  # MuJoCo's qpos order
         ET.SubElement(keyframe, "key", name="assembled", qpos=_vec(q_home[n] for n in order))
+    root.insert(0, ET.Comment(xml_comment_text(
+        f"MuJoCo model of '{desc.name}', written by pa10ctl from its description (same "
+        "kinematics and inertias as the URDF; armature, damping, friction, limits and loop "
+        "closures from the description).")))
     ET.indent(root)
-    comment = (f"<!-- MuJoCo model of '{desc.name}', written by pa10ctl from its description "
-               "(same kinematics and inertias as the URDF; armature, damping, friction, limits "
-               "and loop closures from the description). -->\n")
-    return comment + ET.tostring(root, encoding="unicode") + "\n"
+    return ET.tostring(root, encoding="unicode") + "\n"
 
 
 def mjcf_model(desc: RobotDescription, timestep: float = 1e-3,

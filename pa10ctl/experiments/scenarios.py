@@ -408,7 +408,7 @@ def cooperative(
                          move_time, "quintic")
     damping_law = ikeura_damping(da_high, da_low, speed_scale) if variable else da
     cr = _controller_model(r, controller_robot)
-    ctrl = Admittance(cr, hold, ma, damping_law, 0.0)
+    ctrl = Admittance(cr, hold, ma, damping_law, 0.0, damping=0.0)  # the exact inverse
     env = HumanPartner(goal, human_stiffness, human_damping)
     t0 = time.perf_counter()
     log = simulate(r, ctrl, duration, thesis_start(r), dt=dt, control_dt=control_dt,

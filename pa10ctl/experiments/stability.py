@@ -356,7 +356,7 @@ def simulate_stability_point(
     goal_p[axis] += offset
     goal = CartesianLine(goal_p, goal_p, line.rotation, 1.0)
     ctrl = Admittance(r, hold, loop.ma, loop.da, loop.ka, loop.kp_inner, loop.kd_inner,
-                      compensate_force=loop.compensate_force)
+                      compensate_force=loop.compensate_force, damping=0.0)  # the exact inverse
     env = HumanPartner(goal, loop.human_stiffness, loop.human_damping)
     sensor = None if loop.cutoff is None else ForceSensor(0.0, loop.cutoff)
     diverged_time: float | None = None

@@ -11,12 +11,24 @@ controller and the environment are shipped ones (see :mod:`pa10ctl.simulation.co
 versions of the laws stay as the test oracle (``controller.python_oracle()``).
 
 Everything a user can get wrong is checked in Python before native code runs, with the same typed
-errors as the Python path.
+errors as the Python path, and the bindings check again every array they are handed (sizes against
+the model; a control step's ``q``, ``v``, ``wrench`` and ``out`` must be one-dimensional,
+C-contiguous float64 arrays of the controller's sizes, ``out`` writable: anything else raises
+:class:`~pa10ctl.errors.InputError` from :func:`check_step_arrays`' rule before a byte is read or
+written).
+
+The native model is a copy of the Python ``pin.Model``. :func:`native_model` keeps, next to it, a
+``pin.Model`` copy of the values it was built from and compares it with the live model whenever a
+compiled path starts (every native control step, :meth:`~pa10ctl.control.base.Controller.reset`,
+the compiled simulation loop; ``pin.Model.__eq__``, ~2 us): a model changed in place (gravity,
+inertias, placements, armature, limits) is copied again into the same native model, which every
+controller built on it shares, so the compiled laws and the plant always use the values the Python
+ones use. A model whose structure changed (other joints or frames) is refused.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 import numpy.typing as npt
@@ -32,7 +44,8 @@ except ImportError as exc:  # pragma: no cover - only without a built extension
 else:
     _IMPORT_ERROR = None
 
-__all__ = ["SUPPORTED_JOINTS", "available", "core", "native_model"]
+__all__ = ["SUPPORTED_JOINTS", "available", "check_step_arrays", "core", "native_model",
+           "refuse_step_array"]
 
 Array = npt.NDArray[np.float64]
 
@@ -90,20 +103,11 @@ def unsupported_joints(model: pin.Model) -> list[str]:
             if model.joints[j].shortname() not in SUPPORTED_JOINTS]
 
 
-def build_model(model: pin.Model) -> Any:
-    """A native ``pinocchio::Model`` equal to ``model`` (a new one at each call).
-
-    Raises:
-        InputError: ``model`` has joints the native core does not support (mimic, free-flyer,
-            spherical, ...); the caller then stays on the Python path.
-    """
-    bad = unsupported_joints(model)
-    if bad:
-        raise InputError("robot", f"joints of the types {', '.join(SUPPORTED_JOINTS)} for the "
-                         "native core", ", ".join(bad))
+def _model_rows(model: pin.Model) -> tuple[Any, ...]:
+    """The arguments of the native ``Model`` (and of its ``assign``) for ``model``."""
     joints = range(1, model.njoints)
     frames = range(1, model.nframes)  # frame 0 ("universe") exists in every model
-    return core().Model(
+    return (
         [model.joints[j].shortname() for j in joints],
         np.array([_axis(model.joints[j]) for j in joints]).reshape(-1, 3),
         [int(model.parents[j]) for j in joints],
@@ -125,17 +129,100 @@ def build_model(model: pin.Model) -> Any:
     )
 
 
-def native_model(robot: Any) -> Any:
-    """The native model of a :class:`~pa10ctl.model.Robot`, built once and kept on the robot.
+def _check_supported(model: pin.Model) -> None:
+    bad = unsupported_joints(model)
+    if bad:
+        raise InputError("robot", f"joints of the types {', '.join(SUPPORTED_JOINTS)} for the "
+                         "native core", ", ".join(bad))
 
-    The cache is keyed by the ``pin.Model`` object: a robot whose model is replaced gets a new one.
+
+def build_model(model: pin.Model) -> Any:
+    """A native ``pinocchio::Model`` equal to ``model`` (a new one at each call).
+
+    Raises:
+        InputError: ``model`` has joints the native core does not support (mimic, free-flyer,
+            spherical, ...); the caller then stays on the Python path.
     """
+    _check_supported(model)
+    return core().Model(*_model_rows(model))
+
+
+class NativeSource:
+    """A native model and the ``pin.Model`` it copies, kept equal (see the module docstring).
+
+    Attributes:
+        model: the live Python model.
+        native: the native model built from it (shared by every controller built on it).
+    """
+
+    def __init__(self, model: pin.Model) -> None:
+        self.model = model
+        self.native = build_model(model)
+        self._values = pin.Model(model)  # the values the native model holds
+
+    def sync(self) -> Any:
+        """The native model, with the live model's values copied in first if they changed.
+
+        Raises:
+            InputError: the model's structure changed (other joints or frames).
+        """
+        if not self._values == self.model:  # pin.Model.__eq__: every field, in C++
+            _check_supported(self.model)
+            self.native.assign(*_model_rows(self.model))
+            self._values = pin.Model(self.model)
+        return self.native
+
+
+def native_source(robot: Any) -> NativeSource:
+    """The :class:`NativeSource` of a :class:`~pa10ctl.model.Robot`, built once and kept on the
+    robot (keyed by the ``pin.Model`` object: a robot whose model is replaced gets a new one)."""
     cached = robot.__dict__.get("_native_model")
-    if cached is not None and cached[0] is robot.model:
-        return cached[1]
-    built = build_model(robot.model)
-    robot.__dict__["_native_model"] = (robot.model, built)
+    if cached is not None and cached.model is robot.model:
+        return cached  # type: ignore[no-any-return]
+    built = NativeSource(robot.model)
+    robot.__dict__["_native_model"] = built
     return built
+
+
+def native_model(robot: Any) -> Any:
+    """The native model of a :class:`~pa10ctl.model.Robot`, equal to ``robot.model`` now (its
+    values copied in again if they changed since it was built; see the module docstring)."""
+    return native_source(robot).sync()
+
+
+def check_step_arrays(nq: int, nv: int, q: object, v: object, wrench: object,
+                      out: object) -> None:
+    """The rule for the arrays of one control step (``Controller.compute``): ``q`` (nq,),
+    ``v`` (nv,), ``wrench`` (6,) and ``out`` (nv,) one-dimensional C-contiguous float64 NumPy
+    arrays, ``out`` writable (it is written in place).
+
+    Raises:
+        InputError: naming the first argument that breaks it, what was expected and what was
+            received.
+    """
+    for argument, value, size, writable in (("q", q, nq, False), ("v", v, nv, False),
+                                            ("wrench", wrench, 6, False), ("out", out, nv, True)):
+        if not (isinstance(value, np.ndarray) and value.dtype == np.float64
+                and value.shape == (size,) and value.flags.c_contiguous
+                and (value.flags.writeable or not writable)):
+            refuse_step_array(argument, value, size, writable)
+
+
+def refuse_step_array(argument: str, value: object, size: int, writable: bool) -> NoReturn:
+    """Raise the :class:`~pa10ctl.errors.InputError` of a control-step array that breaks the
+    rule of :func:`check_step_arrays` (the native step calls it for the same rule)."""
+    expected = f"a C-contiguous float64 NumPy array of shape ({size},)"
+    if writable:
+        expected += ", writable (written in place)"
+    if isinstance(value, np.ndarray):
+        received = f"a {value.dtype} array of shape {value.shape}"
+        if not value.flags.c_contiguous:
+            received += ", not C-contiguous"
+        if writable and not value.flags.writeable:
+            received += ", read-only"
+    else:
+        received = f"a {type(value).__name__}"
+    raise InputError(argument, expected, received)
 
 
 def law_code(law: str) -> int:

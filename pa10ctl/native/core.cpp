@@ -1,8 +1,11 @@
 // pa10ctl native core: the shipped control laws and the simulation loop on Pinocchio.
 //
 // One translation unit, only the algorithm headers it uses. The Python package validates every
-// input before it reaches this file (same typed errors as the Python path); what is checked here
-// is what only the running code can see (a singular ZYZ rate matrix, a diverging state).
+// input before it reaches this file (same typed errors as the Python path); the bindings check
+// again every array they are handed against the sizes of the model it belongs to (a wrong size,
+// dtype or layout raises pa10ctl.errors.InputError, never reads or writes past an array), and
+// what only the running code can see is checked where it happens (a singular ZYZ rate matrix, a
+// diverging state).
 //
 // Conventions (as in the Python package):
 //   * the tool wrench h = [f; mu] [N, N m] is what the tool exerts on the environment, world
@@ -70,6 +73,39 @@ constexpr double kZyzDegenerate = 1e-12;  // sin(theta) below which phi = 0 (as 
 struct Singular : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// A refused argument: raises pa10ctl.errors.InputError(argument, expected, received) (the
+// package's one error for bad input) from the binding that was handed it.
+[[noreturn]] void refuse(const std::string& argument, const std::string& expected,
+                         const std::string& received) {
+  nb::object error = nb::module_::import_("pa10ctl.errors")
+                         .attr("InputError")(argument, expected, received);
+  PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(error.ptr())), error.ptr());
+  throw nb::python_error();
+}
+
+// `value` must have `expected` entries (`what`: what they are, for the message).
+void check_size(const std::string& argument, Eigen::Index size, Eigen::Index expected,
+                const std::string& what) {
+  if (size != expected)
+    refuse(argument, "a vector of " + std::to_string(expected) + " " + what,
+           "size " + std::to_string(size));
+}
+
+// `m` must be rows x cols.
+template <typename M>
+void check_shape(const std::string& argument, const M& m, Eigen::Index rows, Eigen::Index cols) {
+  if (m.rows() != rows || m.cols() != cols)
+    refuse(argument, "a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix",
+           "shape (" + std::to_string(m.rows()) + ", " + std::to_string(m.cols()) + ")");
+}
+
+// 0 <= index < count.
+void check_index(const std::string& argument, long long index, long long count) {
+  if (index < 0 || index >= count)
+    refuse(argument, "an index from 0 to " + std::to_string(count - 1),
+           std::to_string(index));
+}
 
 // ============================================================================================
 // The Pinocchio calls, with the argument types of libpinocchio's explicit instantiations
@@ -165,45 +201,94 @@ pinocchio::JointModel joint_model(const std::string& kind, const Vec3& axis) {
   throw std::invalid_argument("pa10ctl native core: unsupported joint type " + kind);
 }
 
+// The rows of a model as pa10ctl.native.build_model hands them over, checked against each other
+// (one row per joint and per frame, indices in range, limit vectors of the model's sizes).
+Model model_from_rows(const std::vector<std::string>& kinds, const RowMat& axes,
+                      const std::vector<int>& parents, const RowMat& placements,
+                      const std::vector<std::string>& names, const RowMat& inertias,
+                      const std::vector<std::string>& frame_names,
+                      const std::vector<int>& frame_joints, const std::vector<int>& frame_parents,
+                      const std::vector<int>& frame_types, const RowMat& frame_placements,
+                      const RowMat& frame_inertias, const Vec& armature, const Vec6& gravity,
+                      const Vec& effort, const Vec& velocity, const Vec& lower,
+                      const Vec& upper) {
+  const auto n = static_cast<Eigen::Index>(kinds.size());
+  const auto f = static_cast<Eigen::Index>(frame_names.size());
+  check_shape("axes", axes, n, 3);
+  check_shape("placements", placements, n, 12);
+  check_shape("inertias", inertias, n, 13);
+  check_size("parents", static_cast<Eigen::Index>(parents.size()), n, "joint parents");
+  check_size("names", static_cast<Eigen::Index>(names.size()), n, "joint names");
+  check_shape("frame_placements", frame_placements, f, 12);
+  check_shape("frame_inertias", frame_inertias, f, 13);
+  check_size("frame_joints", static_cast<Eigen::Index>(frame_joints.size()), f, "frame joints");
+  check_size("frame_parents", static_cast<Eigen::Index>(frame_parents.size()), f,
+             "frame parents");
+  check_size("frame_types", static_cast<Eigen::Index>(frame_types.size()), f, "frame types");
+  Model model;
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    check_index("parents", parents[i], static_cast<long long>(i) + 1);  // an earlier joint
+    const Vec3 axis = axes.row(k).transpose();
+    const auto id = model.addJoint(static_cast<pinocchio::JointIndex>(parents[i]),
+                                   joint_model(kinds[i], axis), placement_from_row(placements, k),
+                                   names[i]);
+    model.inertias[id] = inertia_from_row(inertias, k);
+  }
+  for (std::size_t i = 0; i < frame_names.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    check_index("frame_joints", frame_joints[i], model.njoints);
+    check_index("frame_parents", frame_parents[i], f + 1);  // a frame of the model
+    const int type = frame_types[i];
+    if (type != pinocchio::OP_FRAME && type != pinocchio::JOINT &&
+        type != pinocchio::FIXED_JOINT && type != pinocchio::BODY && type != pinocchio::SENSOR)
+      refuse("frame_types", "Pinocchio frame types (1, 2, 4, 8 or 16)", std::to_string(type));
+    pinocchio::Frame frame(frame_names[i], static_cast<pinocchio::JointIndex>(frame_joints[i]),
+                           static_cast<pinocchio::FrameIndex>(frame_parents[i]),
+                           placement_from_row(frame_placements, k),
+                           static_cast<pinocchio::FrameType>(type),
+                           inertia_from_row(frame_inertias, k));
+    model.addFrame(frame, false);  // the joint inertias above already hold the bodies
+  }
+  check_size("armature", armature.size(), model.nv, "armatures (nv)");
+  check_size("effort", effort.size(), model.nv, "effort limits (nv)");
+  check_size("velocity", velocity.size(), model.nv, "velocity limits (nv)");
+  check_size("lower", lower.size(), model.nq, "lower position limits (nq)");
+  check_size("upper", upper.size(), model.nq, "upper position limits (nq)");
+  model.armature = armature;
+  model.gravity = pinocchio::Motion(gravity);
+  model.upperEffortLimit = effort;
+  model.lowerEffortLimit = -effort;
+  model.upperVelocityLimit = velocity;
+  model.lowerVelocityLimit = -velocity;
+  model.lowerPositionLimit = lower;
+  model.upperPositionLimit = upper;
+  return model;
+}
+
 struct NativeModel {
   Model model;
 
   NativeModel(const NativeModel&) = delete;  // shared by pointer (ModelPtr), never copied
   NativeModel& operator=(const NativeModel&) = delete;
+  explicit NativeModel(Model m) : model(std::move(m)) {}
 
-  NativeModel(const std::vector<std::string>& kinds, const RowMat& axes,
-              const std::vector<int>& parents, const RowMat& placements,
-              const std::vector<std::string>& names, const RowMat& inertias,
-              const std::vector<std::string>& frame_names, const std::vector<int>& frame_joints,
-              const std::vector<int>& frame_parents, const std::vector<int>& frame_types,
-              const RowMat& frame_placements, const RowMat& frame_inertias, const Vec& armature,
-              const Vec6& gravity, const Vec& effort, const Vec& velocity, const Vec& lower,
-              const Vec& upper) {
-    for (std::size_t i = 0; i < kinds.size(); ++i) {
-      const auto k = static_cast<Eigen::Index>(i);
-      const Vec3 axis = axes.row(k).transpose();
-      const auto id = model.addJoint(static_cast<pinocchio::JointIndex>(parents[i]),
-                                     joint_model(kinds[i], axis), placement_from_row(placements, k),
-                                     names[i]);
-      model.inertias[id] = inertia_from_row(inertias, k);
-    }
-    for (std::size_t f = 0; f < frame_names.size(); ++f) {
-      const auto k = static_cast<Eigen::Index>(f);
-      pinocchio::Frame frame(frame_names[f], static_cast<pinocchio::JointIndex>(frame_joints[f]),
-                             static_cast<pinocchio::FrameIndex>(frame_parents[f]),
-                             placement_from_row(frame_placements, k),
-                             static_cast<pinocchio::FrameType>(frame_types[f]),
-                             inertia_from_row(frame_inertias, k));
-      model.addFrame(frame, false);  // the joint inertias above already hold the bodies
-    }
-    model.armature = armature;
-    model.gravity = pinocchio::Motion(gravity);
-    model.upperEffortLimit = effort;
-    model.lowerEffortLimit = -effort;
-    model.upperVelocityLimit = velocity;
-    model.lowerVelocityLimit = -velocity;
-    model.lowerPositionLimit = lower;
-    model.upperPositionLimit = upper;
+  // New values (gravity, inertias, placements, armature, limits) for the same structure: every
+  // controller sharing this model sees them at its next step (their Data depend only on the
+  // structure). A different structure is refused: build a new controller for it.
+  void assign(Model m) {
+    bool same = m.nq == model.nq && m.nv == model.nv && m.njoints == model.njoints &&
+                m.nframes == model.nframes;
+    for (pinocchio::JointIndex j = 1; same && j < static_cast<pinocchio::JointIndex>(m.njoints);
+         ++j)
+      same = m.parents[j] == model.parents[j] &&
+             m.joints[j].shortname() == model.joints[j].shortname();
+    for (std::size_t i = 0; same && i < m.frames.size(); ++i)
+      same = m.frames[i].parentJoint == model.frames[i].parentJoint;
+    if (!same)
+      refuse("robot.model", "the structure the native model was built with (the same joints "
+             "and frames); build a new controller for another model", "another structure");
+    model = std::move(m);
   }
 };
 using ModelPtr = std::shared_ptr<NativeModel>;
@@ -340,8 +425,12 @@ struct GainN {
   bool diagonal = false;
 
   GainN() = default;
-  explicit GainN(const Mat& k) : K(k), d(K.diagonal()) {
+  explicit GainN(const Mat& k) : K(checked(k)), d(K.diagonal()) {
     diagonal = (K - Matrix(d.asDiagonal())).cwiseAbs().maxCoeff() == 0.0;
+  }
+  static const Mat& checked(const Mat& k) {
+    if (N != Eigen::Dynamic) check_shape("gain", k, N, N);
+    return k;
   }
   template <typename V>
   Vector operator*(const V& x) const {
@@ -450,6 +539,13 @@ struct JointSpaceController : Controller {
   JointSpaceController(ModelPtr r, JointReference traj, const Mat& kp_, const Mat& kd_)
       : Controller(std::move(r), 0), trajectory(std::move(traj)), kp(kp_), kd(kd_),
         a_d(Vec::Zero(nv)), e(Vec::Zero(nv)), de(Vec::Zero(nv)), work(Vec::Zero(nv)) {
+    check_size("reference q0", trajectory.q0.size(), nq, "joint values (nq)");
+    if (trajectory.kind == JointReference::Polynomial)
+      check_size("reference delta", trajectory.delta.size(), nq, "joint values (nq)");
+    if (trajectory.kind == JointReference::ViaPoints)
+      check_shape("reference a0", trajectory.a0, trajectory.a0.rows(), nq);
+    check_shape("kp", kp_, nv, nv);
+    check_shape("kd", kd_, nv, nv);
     reference_q = Vec::Zero(nq);
     reference_v = Vec::Zero(nv);
     if (trajectory.kind == JointReference::Hold) reference_q = trajectory.q0;
@@ -550,7 +646,16 @@ struct TaskSpaceController : Controller {
         xdd_ref(Vec6::Zero()), drift(Vec6::Zero()), J(Mat6x::Zero(6, nv)), alpha(Vec::Zero(nv)),
         B(Mat::Zero(nv, nv)), MJt(Mat::Zero(nv, 6)), B_llt(nv), a0(Vec::Zero(nv)),
         position(Vec3::Zero()), velocity(Vec3::Zero()), zyz_drift(Vec3::Zero()),
-        rotation(Mat3::Identity()) {}
+        rotation(Mat3::Identity()) {
+    if (orientation_ != 0 && orientation_ != 1)
+      refuse("orientation", "0 (zyz) or 1 (log)", std::to_string(orientation_));
+    if (sigma_every_ < 1)
+      refuse("sigma_every", "a whole number of control steps >= 1", std::to_string(sigma_every_));
+    check_index("frame", frame, robot->model.nframes);
+    check_size("posture", posture_.size(), nq, "joint values (nq)");
+    check_shape("posture_kp", posture_kp_, nv, nv);
+    check_shape("posture_kd", posture_kd_, nv, nv);
+  }
 
   void reset(const Vec& q, const Vec& v) override {
     if (!has_posture) {
@@ -721,7 +826,7 @@ struct Impedance : TaskSpaceController {
   bool force_measurement;
   template <typename... A>
   Impedance(const Mat& md, const Mat& kd_, const Mat& kp_, bool fm, A&&... a)
-      : TaskSpaceController(std::forward<A>(a)...), md_inv(Mat(md.inverse())), kd(kd_), kp(kp_),
+      : TaskSpaceController(std::forward<A>(a)...), md_inv(Mat(Gain6::checked(md).inverse())), kd(kd_), kp(kp_),
         force_measurement(fm) {}
 
   void compute(double t, const Vec& q, const Vec& v, const Vec6& h, Vec& tau) override {
@@ -749,7 +854,7 @@ struct Admittance : TaskSpaceController {
   template <typename... A>
   Admittance(const Mat& ma, double d_high_, double d_low_, double speed_scale_, const Mat& ka_,
              const Mat& kp_inner_, const Mat& kd_inner_, bool compensate, A&&... a)
-      : TaskSpaceController(std::forward<A>(a)...), ma_inv(Mat(ma.inverse())), ka(ka_),
+      : TaskSpaceController(std::forward<A>(a)...), ma_inv(Mat(Gain3::checked(ma).inverse())), ka(ka_),
         kp_inner(kp_inner_), kd_inner(kd_inner_), d_high(d_high_), d_low(d_low_),
         speed_scale(speed_scale_), compensate_force(compensate) {}
 
@@ -1104,6 +1209,15 @@ namespace {
 JointReference make_joint_reference(int kind, const Vec& q0, const Vec& delta, double duration,
                                     double start, int law, const Vec& times, const Mat& a0,
                                     const Mat& a1, const Mat& a2, const Mat& a3) {
+  if (kind < 0 || kind > 2) refuse("kind", "0 (hold), 1 (polynomial) or 2 (via points)",
+                                   std::to_string(kind));
+  if (law < 0 || law > 2) refuse("law", "0 (linear), 1 (cubic) or 2 (quintic)", std::to_string(law));
+  if (kind == 1) check_size("delta", delta.size(), q0.size(), "joint values (the size of q0)");
+  if (kind == 2) {
+    if (times.size() < 2) refuse("times", "at least 2 knot times", std::to_string(times.size()));
+    for (const Mat* a : {&a0, &a1, &a2, &a3})
+      check_shape("a0, a1, a2, a3", *a, times.size() - 1, q0.size());
+  }
   JointReference r;
   r.kind = static_cast<JointReference::Kind>(kind);
   r.q0 = q0;
@@ -1121,6 +1235,7 @@ JointReference make_joint_reference(int kind, const Vec& q0, const Vec& delta, d
 
 CartesianLine make_line(const Vec3& p0, const Vec3& delta, const Mat3& R, double duration,
                         double start, int law) {
+  if (law < 0 || law > 2) refuse("law", "0 (linear), 1 (cubic) or 2 (quintic)", std::to_string(law));
   CartesianLine l;
   l.p0 = p0;
   l.delta = delta;
@@ -1140,9 +1255,37 @@ EnvironmentPtr make_environment(Environment::Kind kind, F&& set) {
   return e;
 }
 
-void check_sizes(const Controller& c, const Vec& q, const Vec& v, const Vec& tau) {
-  if (q.size() != c.nq || v.size() != c.nv || tau.size() != c.nv)
-    throw std::invalid_argument("pa10ctl native core: wrong state or torque size");
+void check_state(const Model& m, const Vec& q, const Vec& v) {
+  check_size("q", q.size(), m.nq, "joint values (nq)");
+  check_size("v", v.size(), m.nv, "joint velocities (nv)");
+}
+
+// The arrays of one control step, as NumPy hands them: float64, one-dimensional, C-contiguous
+// (`out` also writable), of the controller's sizes. Anything else is refused by
+// pa10ctl.native.refuse_step_array (InputError naming the argument, what was expected and what
+// was received) before a byte is read or written.
+using StepIn = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using StepOut = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+template <typename A>
+A step_array(nb::handle value, const char* argument, int size, bool writable) {
+  A a;
+  if (!nb::try_cast(value, a, false) || a.shape(0) != static_cast<std::size_t>(size)) {
+    nb::module_::import_("pa10ctl.native").attr("refuse_step_array")(argument, value, size,
+                                                                    writable);
+    throw std::logic_error("pa10ctl.native.refuse_step_array returned");  // it always raises
+  }
+  return a;
+}
+
+// The log arrays of a run: `rows` rows of `width` values each (pa10ctl.simulation.SimLog).
+template <typename T>
+void check_log(const char* argument, const Out<T>& a, int rows, int width) {
+  const auto expected = static_cast<std::size_t>(rows) * static_cast<std::size_t>(width);
+  if (a.size() != expected)
+    refuse(std::string("log.") + argument, std::to_string(expected) + " values (" +
+           std::to_string(rows) + " rows of " + std::to_string(width) + ")",
+           std::to_string(a.size()) + " values");
 }
 
 }  // namespace
@@ -1158,32 +1301,64 @@ NB_MODULE(_core, m) {
   });
 
   nb::class_<NativeModel>(m, "Model")
-      .def(nb::init<const std::vector<std::string>&, const RowMat&, const std::vector<int>&,
-                    const RowMat&, const std::vector<std::string>&, const RowMat&,
-                    const std::vector<std::string>&, const std::vector<int>&,
-                    const std::vector<int>&, const std::vector<int>&, const RowMat&,
-                    const RowMat&, const Vec&, const Vec6&, const Vec&, const Vec&, const Vec&,
-                    const Vec&>())
+      .def("__init__",
+           [](NativeModel* self, const std::vector<std::string>& kinds, const RowMat& axes,
+              const std::vector<int>& parents, const RowMat& placements,
+              const std::vector<std::string>& names, const RowMat& inertias,
+              const std::vector<std::string>& frame_names, const std::vector<int>& frame_joints,
+              const std::vector<int>& frame_parents, const std::vector<int>& frame_types,
+              const RowMat& frame_placements, const RowMat& frame_inertias,
+              const Vec& armature, const Vec6& gravity, const Vec& effort, const Vec& velocity,
+              const Vec& lower, const Vec& upper) {
+             new (self) NativeModel(model_from_rows(
+                 kinds, axes, parents, placements, names, inertias, frame_names, frame_joints,
+                 frame_parents, frame_types, frame_placements, frame_inertias, armature,
+                 gravity, effort, velocity, lower, upper));
+           })
+      .def("assign",
+           [](NativeModel& self, const std::vector<std::string>& kinds, const RowMat& axes,
+              const std::vector<int>& parents, const RowMat& placements,
+              const std::vector<std::string>& names, const RowMat& inertias,
+              const std::vector<std::string>& frame_names, const std::vector<int>& frame_joints,
+              const std::vector<int>& frame_parents, const std::vector<int>& frame_types,
+              const RowMat& frame_placements, const RowMat& frame_inertias,
+              const Vec& armature, const Vec6& gravity, const Vec& effort, const Vec& velocity,
+              const Vec& lower, const Vec& upper) {
+             self.assign(model_from_rows(
+                 kinds, axes, parents, placements, names, inertias, frame_names, frame_joints,
+                 frame_parents, frame_types, frame_placements, frame_inertias, armature,
+                 gravity, effort, velocity, lower, upper));
+           },
+           "The same rows as the constructor: new values for the same structure, seen by every "
+           "controller built on this model.")
       .def_prop_ro("nq", [](const NativeModel& s) { return s.model.nq; })
       .def_prop_ro("nv", [](const NativeModel& s) { return s.model.nv; })
       .def_prop_ro("njoints", [](const NativeModel& s) { return s.model.njoints; })
       .def_prop_ro("nframes", [](const NativeModel& s) { return s.model.nframes; })
+      .def_prop_ro("gravity", [](const NativeModel& s) { return Vec6(s.model.gravity.toVector()); })
       .def("rnea",
            [](const NativeModel& s, const Vec& q, const Vec& v, const Vec& a) {
+             check_state(s.model, q, v);
+             check_size("a", a.size(), s.model.nv, "joint accelerations (nv)");
              Data d(s.model);
              return Vec(rnea(s.model, d, q, v, a));
            })
       .def("aba",
            [](const NativeModel& s, const Vec& q, const Vec& v, const Vec& tau) {
+             check_state(s.model, q, v);
+             check_size("tau", tau.size(), s.model.nv, "joint torques (nv)");
              Data d(s.model);
              return Vec(aba(s.model, d, q, v, tau));
            })
       .def("crba",
            [](const NativeModel& s, const Vec& q) {
+             check_size("q", q.size(), s.model.nq, "joint values (nq)");
              Data d(s.model);
              return symmetric_from_upper(crba_upper(s.model, d, q));
            })
       .def("frame_placement", [](const NativeModel& s, const Vec& q, int frame) {
+        check_size("q", q.size(), s.model.nq, "joint values (nq)");
+        check_index("frame", frame, s.model.nframes);
         Data d(s.model);
         frames_forward_kinematics(s.model, d, q);
         Eigen::Matrix4d T = d.oMf[static_cast<pinocchio::FrameIndex>(frame)].toHomogeneousMatrix();
@@ -1202,15 +1377,28 @@ NB_MODULE(_core, m) {
            "law"_a);
 
   nb::class_<Controller>(m, "Controller")
-      .def("reset", [](Controller& c, const Vec& q, const Vec& v) { c.reset(q, v); })
-      .def("compute",
-           [](Controller& c, double t, nb::DRef<const Vec> q, nb::DRef<const Vec> v,
-              nb::DRef<const Vec6> h, nb::DRef<Vec> out) {
-             Vec qq = q, vv = v, tau(c.nv);
-             check_sizes(c, qq, vv, tau);
-             c.compute(t, qq, vv, Vec6(h), tau);
-             out = tau;
+      .def("reset",
+           [](Controller& c, const Vec& q, const Vec& v) {
+             check_state(c.model(), q, v);
+             c.reset(q, v);
            })
+      .def("compute",
+           [](Controller& c, double t, nb::handle q, nb::handle v, nb::handle wrench,
+              nb::handle out) {
+             const auto qa = step_array<StepIn>(q, "q", c.nq, false);
+             const auto va = step_array<StepIn>(v, "v", c.nv, false);
+             const auto ha = step_array<StepIn>(wrench, "wrench", 6, false);
+             auto oa = step_array<StepOut>(out, "out", c.nv, true);
+             const Vec qq = Eigen::Map<const Vec>(qa.data(), c.nq);
+             const Vec vv = Eigen::Map<const Vec>(va.data(), c.nv);
+             const Vec6 h = Eigen::Map<const Vec6>(ha.data());
+             Vec tau(c.nv);
+             c.compute(t, qq, vv, h, tau);
+             Eigen::Map<Vec>(oa.data(), c.nv) = tau;
+           },
+           "t"_a, "q"_a.none(), "v"_a.none(), "wrench"_a.none(), "out"_a.none())
+      .def_prop_ro("nq", [](const Controller& c) { return c.nq; })
+      .def_prop_ro("nv", [](const Controller& c) { return c.nv; })
       .def_prop_ro("monitor", [](Controller& c) -> Vec& { return c.monitor; },
                    nb::rv_policy::reference_internal)
       .def_prop_ro("reference_position", [](Controller& c) -> Vec3& { return c.reference_position; },
@@ -1224,6 +1412,7 @@ NB_MODULE(_core, m) {
 
   m.def("time_step",
         [](Controller& c, double t, const Vec& q, const Vec& v, const Vec6& h, int n) {
+          check_state(c.model(), q, v);
           Vec tau(c.nv);
           return time_us(n, [&] { c.compute(t, q, v, h, tau); });
         },
@@ -1231,15 +1420,20 @@ NB_MODULE(_core, m) {
         "Mean time of one native step [us], n steps back to back (no Python in between).");
   m.def("time_floor",
         [](Controller& c, const Vec& q, const Vec& v, int n) {
+          check_state(c.model(), q, v);
           return time_us(n, [&] { c.pinocchio_calls(q, v); });
         },
         "controller"_a, "q"_a, "v"_a, "n"_a,
         "Mean time of the Pinocchio calls of one step alone [us] (the step's floor).");
   m.def("time_rnea", [](const NativeModel& s, const Vec& q, const Vec& v, const Vec& a, int n) {
+    check_state(s.model, q, v);
+    check_size("a", a.size(), s.model.nv, "joint accelerations (nv)");
     Data d(s.model);
     return time_us(n, [&] { rnea(s.model, d, q, v, a); });
   });
   m.def("time_aba", [](const NativeModel& s, const Vec& q, const Vec& v, const Vec& tau, int n) {
+    check_state(s.model, q, v);
+    check_size("tau", tau.size(), s.model.nv, "joint torques (nv)");
     Data d(s.model);
     return time_us(n, [&] { aba(s.model, d, q, v, tau); });
   });
@@ -1339,6 +1533,37 @@ NB_MODULE(_core, m) {
            Out<double> tool_velocity_des, Out<double> tool_rotation, Out<double> wrench,
            Out<double> wrench_measured, Out<double> energy, Out<double> monitor,
            Out<bool> saturated, nb::object progress, int check_every) {
+          const Model& md = robot.model;
+          const int nq = md.nq, nv = md.nv;
+          if (controller != nullptr && (controller->nq != nq || controller->nv != nv))
+            refuse("controller", "a controller of a robot with nq = " + std::to_string(nq) +
+                   ", nv = " + std::to_string(nv), "nq = " + std::to_string(controller->nq) +
+                   ", nv = " + std::to_string(controller->nv));
+          check_index("frame", frame, md.nframes);
+          check_state(md, q0, v0);
+          if (n_ctrl < 0) refuse("n_ctrl", "a number of control steps >= 0", std::to_string(n_ctrl));
+          if (sub < 1) refuse("sub", "integration steps per control step >= 1", std::to_string(sub));
+          const int rows = n_ctrl + 1;
+          if (has_sensor) check_shape("noise", noise, rows, 6);
+          if (saturate) check_size("limits", limits.size(), nv, "torque limits (nv)");
+          const int n_monitor = controller ? static_cast<int>(controller->monitor.size()) : 0;
+          check_log("t", t, rows, 1);
+          check_log("q", q, rows, nq);
+          check_log("v", v, rows, nv);
+          check_log("q_des", q_des, rows, nq);
+          check_log("v_des", v_des, rows, nv);
+          check_log("tau", tau, rows, nv);
+          check_log("tau_command", tau_command, rows, nv);
+          check_log("tool_position", tool_position, rows, 3);
+          check_log("tool_position_des", tool_position_des, rows, 3);
+          check_log("tool_velocity", tool_velocity, rows, 3);
+          check_log("tool_velocity_des", tool_velocity_des, rows, 3);
+          check_log("tool_rotation", tool_rotation, rows, 9);
+          check_log("wrench", wrench, rows, 6);
+          check_log("wrench_measured", wrench_measured, rows, 6);
+          check_log("energy", energy, rows, 1);
+          if (controller != nullptr) check_log("monitor", monitor, rows, n_monitor);
+          check_log("saturated", saturated, rows, nv);
           Log log{t, q, v, q_des, v_des, tau, tau_command, tool_position, tool_position_des,
                   tool_velocity, tool_velocity_des, tool_rotation, wrench, wrench_measured,
                   energy, monitor, saturated};

@@ -11,7 +11,10 @@ output format gets its own escaping, applied where the text is written:
   code or a tag;
 * :func:`html_text`: ``& < > " '`` become entities;
 * :func:`terminal_text`: control characters (escape sequences among them) are shown as
-  ``\\x1b``-style escapes instead of being sent to the terminal.
+  ``\\x1b``-style escapes instead of being sent to the terminal;
+* :func:`xml_comment_text`: the text of an XML comment (``xml.etree.ElementTree.Comment``, which
+  writes it as given): ``--`` (which XML forbids inside a comment, and which ``-->`` needs) and a
+  final ``-`` become ``- -`` and ``- ``, control characters escapes as for the terminal.
 """
 
 from __future__ import annotations
@@ -22,7 +25,8 @@ import io
 import re
 from collections.abc import Sequence
 
-__all__ = ["csv_cell", "csv_line", "html_text", "markdown_text", "terminal_text"]
+__all__ = ["csv_cell", "csv_line", "html_text", "markdown_text", "terminal_text",
+           "xml_comment_text"]
 
 _FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
 _MARKDOWN = re.compile(r"[\\`*\[\]|~]|(?<!\w)_|_(?!\w)")
@@ -59,3 +63,12 @@ def terminal_text(text: str) -> str:
     """``text`` with control characters shown as escapes (``\\x1b``), safe to print."""
     return _CONTROL.sub(lambda m: f"\\x{ord(m.group(0)):02x}", text)
 
+
+
+def xml_comment_text(text: str) -> str:
+    """``text`` as the body of an XML comment that ends where it should (see the module
+    docstring); markup inside it stays comment text."""
+    safe = terminal_text(text)
+    while "--" in safe:
+        safe = safe.replace("--", "- -")
+    return safe + " " if safe.endswith("-") else safe
