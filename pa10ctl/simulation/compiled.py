@@ -15,7 +15,9 @@ numbers. The compiled loop makes the same operations in the same order as the Py
 control, saturation, log, divergence checks, ``sub`` integration steps with the torque held) and
 writes straight into the log's arrays. The sensor noise is drawn in Python from the sensor's own
 NumPy generator before the run (one ``standard_normal`` row of 6 per control step, the stream the
-Python loop draws step by step), so both paths see the same noise. Ctrl-C is checked every
+Python loop draws step by step), so both paths see the same noise. The native models of the plant
+and of the controller are brought to the Python models' current values first
+(:func:`pa10ctl.native.native_model`, ``NativeSource.sync``). Ctrl-C is checked every
 ``check_every`` control steps and raises ``KeyboardInterrupt`` as in the Python loop.
 """
 
@@ -100,6 +102,8 @@ def run(robot: Any, controller: Any, environment: Any, sensor: Any, q: Any, v: A
             filter_a = control_dt / (control_dt + 1.0 / (2.0 * np.pi * sensor.cutoff))
     env = native_environment(environment)[1]
     nat = controller._native if controller is not None else None
+    if nat is not None:
+        controller._source.sync()  # the controller's native model equals its model now
     saturate = limits is not None
     lim = np.asarray(limits, dtype=float) if saturate else np.zeros(robot.nv)
     result = core().run(

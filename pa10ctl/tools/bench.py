@@ -557,7 +557,8 @@ def _experiment_c_rtfs(robot: Robot, duration: float, dt: float) -> tuple[float,
     from pa10ctl.simulation import simulate
     from pa10ctl.simulation.environment import PrescribedForce
 
-    ctrl = Impedance(robot, experiments.thesis_line(robot), experiments.DEFAULT_MD, _KD, _KP)
+    ctrl = Impedance(robot, experiments.thesis_line(robot), experiments.DEFAULT_MD, _KD, _KP,
+                     damping=0.0)  # experiment C's exact inverse
     env = PrescribedForce([2.0, 0.0, 0.0], experiments.THESIS_FORCE_START,
                           experiments.THESIS_FORCE_FULL)
     t0, c0 = time.perf_counter(), time.thread_time()
