@@ -52,9 +52,9 @@ _ERD_TOOL_FRAMES = {
 }
 
 
-#: | |x|^2 - 1 | allowed for the unit-vector part of a joint's configuration (see Robot.check_q):
-#: round-off of a normalised pair or quaternion is ~1e-16; 1e-9 leaves room for values printed
-#: with 10 digits and refuses anything that is not meant to be unit
+#: the largest ``abs(x @ x - 1)`` allowed for the unit-vector part ``x`` of a joint's
+#: configuration (see Robot.check_q): round-off of a normalised pair or quaternion is ~1e-16;
+#: 1e-9 leaves room for values printed with 10 digits and refuses anything not meant to be unit
 UNIT_TOLERANCE = 1e-9
 
 # joints whose configuration holds a unit vector: (type name prefix, offset in q, size)
@@ -214,15 +214,15 @@ class Robot:
 
         A joint whose configuration is a unit vector (a continuous joint: ``(cos, sin)``, two
         entries for one velocity; a quaternion of a spherical or free joint) must be given one:
-        ``| |x|^2 - 1 | <=`` :data:`UNIT_TOLERANCE`, else a rotation that is not orthonormal would
-        follow.
+        ``abs(x @ x - 1) <=`` :data:`UNIT_TOLERANCE`, else a rotation that is not orthonormal
+        would follow.
 
         Raises:
             InputError: wrong size, non-finite values, or a joint's unit vector that is not one
                 (naming the joint and its values).
         """
         arr = self.check_vector(q, argument, self.nq)
-        for name, start, size in self._unit_blocks():
+        for name, start, size in self.unit_blocks():
             block = arr[start:start + size]
             if abs(float(block @ block) - 1.0) > UNIT_TOLERANCE:
                 kind = "(cos, sin) pair" if size == 2 else "unit quaternion"
@@ -234,7 +234,7 @@ class Robot:
             self.check_limits(arr)
         return arr
 
-    def _unit_blocks(self) -> list[tuple[str, int, int]]:
+    def unit_blocks(self) -> list[tuple[str, int, int]]:
         """``(joint, first index, size)`` of the unit-vector blocks of ``q`` (see
         :meth:`check_q`), found once per ``pin.Model`` object."""
         cached = self.__dict__.get("_unit_blocks_of")
@@ -277,7 +277,7 @@ class Robot:
         lo = np.maximum(self.lower, -np.pi)
         hi = np.minimum(self.upper, np.pi)
         q = lo + margin + (hi - lo - 2 * margin) * rng.random(self.nq)
-        for _, start, size in self._unit_blocks():
+        for _, start, size in self.unit_blocks():
             block = q[start:start + size]
             norm = float(np.linalg.norm(block))
             q[start:start + size] = block / norm if norm > 0.0 else np.eye(size)[-1]

@@ -329,7 +329,7 @@ UNNORMALISED = [(0, 2.0), (1, 0.5), (4, 1.0001), (7, 0.0)]
 
 @pytest.mark.parametrize(("index", "factor"), UNNORMALISED)
 @pytest.mark.parametrize("entry", ["frame_placement", "fk", "jacobian", "controller",
-                                   "simulate"])
+                                   "controller step", "oracle step", "simulate"])
 def test_a_continuous_joint_needs_a_unit_pair(load_robot, entry, index, factor) -> None:
     from pa10ctl.control import PDGravity
     from pa10ctl.simulation import simulate
@@ -337,6 +337,7 @@ def test_a_continuous_joint_needs_a_unit_pair(load_robot, entry, index, factor) 
     robot = load_robot("kinova")
     q = _kinova_q(robot, np.array([0.3, 2.9, 1.2, -0.4, 0.8, 0.1]))
     kinematics.frame_placement(robot, q)  # a unit pair passes
+    good = q.copy()
     q[index] = factor * q[index] if factor != 0.0 else 0.0
     if index == 7:
         q[8] = 0.0  # (0, 0): no angle at all
@@ -345,6 +346,10 @@ def test_a_continuous_joint_needs_a_unit_pair(load_robot, entry, index, factor) 
         "fk": lambda: kinematics.fk(robot, q),
         "jacobian": lambda: kinematics.jacobian(robot, q),
         "controller": lambda: PDGravity(robot, q, 10.0, 1.0),
+        "controller step": lambda: PDGravity(robot, good, 10.0, 1.0).compute(
+            0.0, q, np.zeros(6), np.zeros(6), np.zeros(6)),
+        "oracle step": lambda: PDGravity(robot, good, 10.0, 1.0).python_oracle().compute(
+            0.0, q, np.zeros(6), np.zeros(6), np.zeros(6)),
         "simulate": lambda: simulate(robot, None, 0.01, q),
     }
     with pytest.raises(InputError, match="squared norm 1") as info:

@@ -157,6 +157,8 @@ class Controller(ABC):
         self.reference_q = np.full(self.nq, np.nan)
         self.reference_v = np.full(self.nv, np.nan)
         self.monitor = np.zeros(len(self.monitor_names))
+        # continuous joints or quaternions: each step's q is checked by robot.check_q too
+        self._unit_q = bool(robot.unit_blocks())
 
     def __setattr__(self, name: str, value: object) -> None:
         """Refuse to change a parameter of a built shipped controller (module docstring)."""
@@ -205,14 +207,19 @@ class Controller(ABC):
         """The compiled step, on a native model equal to ``self.model`` now (its values copied
         in again if the model changed in place)."""
         self._source.sync()
+        if self._unit_q:
+            self.robot.check_q(q)
         self._native.compute(t, q, v, wrench, out)
 
     def _check_step(self, q: Array, v: Array, wrench: Array, out: Array) -> None:
         """The arrays of a Python step follow the native step's rule
-        (:func:`pa10ctl.native.check_step_arrays`)."""
+        (:func:`pa10ctl.native.check_step_arrays`); on a robot with continuous joints, ``q``
+        follows :meth:`~pa10ctl.model.Robot.check_q` (unit pairs) at every step, native or not."""
         from pa10ctl.native import check_step_arrays
 
         check_step_arrays(self.nq, self.nv, q, v, wrench, out)
+        if self._unit_q:
+            self.robot.check_q(q)
 
     def _native_twin(self) -> Any:
         """The compiled law of a shipped controller, built by the ``_native_law`` its class

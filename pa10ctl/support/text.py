@@ -1,4 +1,4 @@
-"""Names escaped for the format they go into: CSV, Markdown, HTML and the terminal.
+"""Names escaped for the format they go into: CSV, Markdown, HTML, the terminal and XML comments.
 
 Robot, joint and frame names come from description files a user may not have written. Each
 output format gets its own escaping, applied where the text is written:
@@ -13,8 +13,9 @@ output format gets its own escaping, applied where the text is written:
 * :func:`terminal_text`: control characters (escape sequences among them) are shown as
   ``\\x1b``-style escapes instead of being sent to the terminal;
 * :func:`xml_comment_text`: the text of an XML comment (``xml.etree.ElementTree.Comment``, which
-  writes it as given): ``--`` (which XML forbids inside a comment, and which ``-->`` needs) and a
-  final ``-`` become ``- -`` and ``- ``, control characters escapes as for the terminal.
+  writes it as given): ``--`` (which XML forbids inside a comment, and which ``-->`` needs)
+  becomes ``- -``, a final ``-`` gets a space after it, and control characters become escapes
+  as for the terminal.
 """
 
 from __future__ import annotations
