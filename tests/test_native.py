@@ -625,4 +625,4 @@ def test_a_changed_model_structure_is_refused(load_robot) -> None:
     source = native.native_source(robot)
     other = load_robot("pa10_7c").model
     with pytest.raises(InputError, match="structure"):
-        source.native.assign(*native._model_rows(other))
+        source.native.assign(native.build_model(other))

@@ -30,13 +30,13 @@ class SlotineLi(JointSpaceController):
         kd: K_D [N m s/rad] (positive definite).
     """
 
-    parameters: tuple[str, ...] = JointSpaceController.parameters + ("lam", "kd")
-
     def __init__(self, robot: Robot, trajectory: JointTarget, lam: object, kd: object) -> None:
         super().__init__(robot, trajectory)
         self.lam = gain_matrix(lam, self.nv, "lam")
         self.kd = gain_matrix(kd, self.nv, "kd")
         self._attach_native()
+
+    parameters: tuple[str, ...] = JointSpaceController.parameters + ("lam", "kd")
 
     def _native_law(self, core: Any, model: Any, ref: Any) -> Any:
         return core.SlotineLi(model, ref, self.lam, self.kd)

@@ -129,13 +129,6 @@ def _model_rows(model: pin.Model) -> tuple[Any, ...]:
     )
 
 
-def _check_supported(model: pin.Model) -> None:
-    bad = unsupported_joints(model)
-    if bad:
-        raise InputError("robot", f"joints of the types {', '.join(SUPPORTED_JOINTS)} for the "
-                         "native core", ", ".join(bad))
-
-
 def build_model(model: pin.Model) -> Any:
     """A native ``pinocchio::Model`` equal to ``model`` (a new one at each call).
 
@@ -143,7 +136,10 @@ def build_model(model: pin.Model) -> Any:
         InputError: ``model`` has joints the native core does not support (mimic, free-flyer,
             spherical, ...); the caller then stays on the Python path.
     """
-    _check_supported(model)
+    bad = unsupported_joints(model)
+    if bad:
+        raise InputError("robot", f"joints of the types {', '.join(SUPPORTED_JOINTS)} for the "
+                         "native core", ", ".join(bad))
     return core().Model(*_model_rows(model))
 
 
@@ -167,8 +163,7 @@ class NativeSource:
             InputError: the model's structure changed (other joints or frames).
         """
         if not self._values == self.model:  # pin.Model.__eq__: every field, in C++
-            _check_supported(self.model)
-            self.native.assign(*_model_rows(self.model))
+            self.native.assign(build_model(self.model))
             self._values = pin.Model(self.model)
         return self.native
 

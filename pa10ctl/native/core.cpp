@@ -276,7 +276,7 @@ struct NativeModel {
   // New values (gravity, inertias, placements, armature, limits) for the same structure: every
   // controller sharing this model sees them at its next step (their Data depend only on the
   // structure). A different structure is refused: build a new controller for it.
-  void assign(Model m) {
+  void assign(const Model& m) {
     bool same = m.nq == model.nq && m.nv == model.nv && m.njoints == model.njoints &&
                 m.nframes == model.nframes;
     for (pinocchio::JointIndex j = 1; same && j < static_cast<pinocchio::JointIndex>(m.njoints);
@@ -288,7 +288,7 @@ struct NativeModel {
     if (!same)
       refuse("robot.model", "the structure the native model was built with (the same joints "
              "and frames); build a new controller for another model", "another structure");
-    model = std::move(m);
+    model = m;
   }
 };
 using ModelPtr = std::shared_ptr<NativeModel>;
@@ -1278,6 +1278,16 @@ A step_array(nb::handle value, const char* argument, int size, bool writable) {
   return a;
 }
 
+// f(model, data, q, v, x) on a new Data, once q, v and x (`argument`: nv `what`) are checked.
+template <typename F>
+auto dynamics_call(const NativeModel& s, const Vec& q, const Vec& v, const Vec& x,
+                  const char* argument, const char* what, F&& f) {
+  check_state(s.model, q, v);
+  check_size(argument, x.size(), s.model.nv, what);
+  Data d(s.model);
+  return f(s.model, d, q, v, x);
+}
+
 // The log arrays of a run: `rows` rows of `width` values each (pa10ctl.simulation.SimLog).
 template <typename T>
 void check_log(const char* argument, const Out<T>& a, int rows, int width) {
@@ -1315,22 +1325,10 @@ NB_MODULE(_core, m) {
                  frame_parents, frame_types, frame_placements, frame_inertias, armature,
                  gravity, effort, velocity, lower, upper));
            })
-      .def("assign",
-           [](NativeModel& self, const std::vector<std::string>& kinds, const RowMat& axes,
-              const std::vector<int>& parents, const RowMat& placements,
-              const std::vector<std::string>& names, const RowMat& inertias,
-              const std::vector<std::string>& frame_names, const std::vector<int>& frame_joints,
-              const std::vector<int>& frame_parents, const std::vector<int>& frame_types,
-              const RowMat& frame_placements, const RowMat& frame_inertias,
-              const Vec& armature, const Vec6& gravity, const Vec& effort, const Vec& velocity,
-              const Vec& lower, const Vec& upper) {
-             self.assign(model_from_rows(
-                 kinds, axes, parents, placements, names, inertias, frame_names, frame_joints,
-                 frame_parents, frame_types, frame_placements, frame_inertias, armature,
-                 gravity, effort, velocity, lower, upper));
-           },
-           "The same rows as the constructor: new values for the same structure, seen by every "
-           "controller built on this model.")
+      .def("assign", [](NativeModel& self, NativeModel& fresh) { self.assign(fresh.model); },
+           "fresh"_a,
+           "Take the values of `fresh` (a model of the same structure, built from the rows of "
+           "the changed Python model): every controller built on this model sees them.")
       .def_prop_ro("nq", [](const NativeModel& s) { return s.model.nq; })
       .def_prop_ro("nv", [](const NativeModel& s) { return s.model.nv; })
       .def_prop_ro("njoints", [](const NativeModel& s) { return s.model.njoints; })
@@ -1338,17 +1336,13 @@ NB_MODULE(_core, m) {
       .def_prop_ro("gravity", [](const NativeModel& s) { return Vec6(s.model.gravity.toVector()); })
       .def("rnea",
            [](const NativeModel& s, const Vec& q, const Vec& v, const Vec& a) {
-             check_state(s.model, q, v);
-             check_size("a", a.size(), s.model.nv, "joint accelerations (nv)");
-             Data d(s.model);
-             return Vec(rnea(s.model, d, q, v, a));
+             return dynamics_call(s, q, v, a, "a", "joint accelerations (nv)",
+                                  [](auto&&... x) { return Vec(rnea(x...)); });
            })
       .def("aba",
            [](const NativeModel& s, const Vec& q, const Vec& v, const Vec& tau) {
-             check_state(s.model, q, v);
-             check_size("tau", tau.size(), s.model.nv, "joint torques (nv)");
-             Data d(s.model);
-             return Vec(aba(s.model, d, q, v, tau));
+             return dynamics_call(s, q, v, tau, "tau", "joint torques (nv)",
+                                  [](auto&&... x) { return Vec(aba(x...)); });
            })
       .def("crba",
            [](const NativeModel& s, const Vec& q) {
@@ -1426,16 +1420,14 @@ NB_MODULE(_core, m) {
         "controller"_a, "q"_a, "v"_a, "n"_a,
         "Mean time of the Pinocchio calls of one step alone [us] (the step's floor).");
   m.def("time_rnea", [](const NativeModel& s, const Vec& q, const Vec& v, const Vec& a, int n) {
-    check_state(s.model, q, v);
-    check_size("a", a.size(), s.model.nv, "joint accelerations (nv)");
-    Data d(s.model);
-    return time_us(n, [&] { rnea(s.model, d, q, v, a); });
+    return dynamics_call(s, q, v, a, "a", "joint accelerations (nv)", [n](auto&&... x) {
+      return time_us(n, [&] { rnea(x...); });
+    });
   });
   m.def("time_aba", [](const NativeModel& s, const Vec& q, const Vec& v, const Vec& tau, int n) {
-    check_state(s.model, q, v);
-    check_size("tau", tau.size(), s.model.nv, "joint torques (nv)");
-    Data d(s.model);
-    return time_us(n, [&] { aba(s.model, d, q, v, tau); });
+    return dynamics_call(s, q, v, tau, "tau", "joint torques (nv)", [n](auto&&... x) {
+      return time_us(n, [&] { aba(x...); });
+    });
   });
 
   nb::class_<JointInverseDynamics, Controller>(m, "JointInverseDynamics")
