@@ -626,3 +626,20 @@ def test_a_changed_model_structure_is_refused(load_robot) -> None:
     other = load_robot("pa10_7c").model
     with pytest.raises(InputError, match="structure"):
         source.native.assign(native.build_model(other))
+
+
+def test_a_model_changed_during_a_compiled_run_stops_it() -> None:
+    """The progress callback is the one user code that runs inside the compiled loop: a model
+    it changes is refused there (the run would otherwise go on with the old values)."""
+    robot = pa10ctl_load("pa10")
+    q0 = experiments.thesis_start(robot)
+
+    def progress(fraction: float) -> None:
+        if fraction >= 0.5:
+            robot.model.gravity.linear = np.array([0.0, 0.0, -1.62])
+
+    with pytest.raises(InputError, match="progress callback") as info:
+        simulate(robot, JointInverseDynamics(robot, q0, 100.0, 20.0), 0.2, q0, progress=progress)
+    assert info.value.argument == "robot.model"
+    simulate(robot, None, 0.01, q0)  # the next run takes the new values (nothing is left stale)
+    np.testing.assert_allclose(native.native_model(robot).gravity[:3], [0.0, 0.0, -1.62])

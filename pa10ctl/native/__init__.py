@@ -162,10 +162,14 @@ class NativeSource:
         Raises:
             InputError: the model's structure changed (other joints or frames).
         """
-        if not self._values == self.model:  # pin.Model.__eq__: every field, in C++
+        if self.changed():
             self.native.assign(build_model(self.model))
             self._values = pin.Model(self.model)
         return self.native
+
+    def changed(self) -> bool:
+        """True when the live model's values differ from the native model's (~2 us)."""
+        return not self._values == self.model  # pin.Model.__eq__: every field, in C++
 
 
 def native_source(robot: Any) -> NativeSource:

@@ -17,7 +17,8 @@ writes straight into the log's arrays. The sensor noise is drawn in Python from 
 NumPy generator before the run (one ``standard_normal`` row of 6 per control step, the stream the
 Python loop draws step by step), so both paths see the same noise. The native models of the plant
 and of the controller are brought to the Python models' current values first
-(:func:`pa10ctl.native.native_model`, ``NativeSource.sync``). Ctrl-C is checked every
+(:func:`pa10ctl.native.native_model`, ``NativeSource.sync``), and a model changed during the run
+(by the progress callback, the only user code that runs then) stops it with an InputError. Ctrl-C is checked every
 ``check_every`` control steps and raises ``KeyboardInterrupt`` as in the Python loop.
 """
 
@@ -28,8 +29,8 @@ from typing import Any
 
 import numpy as np
 
-from pa10ctl.errors import ControllerFailed, SimulationDiverged, SingularityError
-from pa10ctl.native import available, core, native_model, unsupported_joints
+from pa10ctl.errors import ControllerFailed, InputError, SimulationDiverged, SingularityError
+from pa10ctl.native import available, core, native_model, native_source, unsupported_joints
 from pa10ctl.native.twins import cartesian_line
 from pa10ctl.simulation.environment import (
     ElasticWall,
@@ -78,6 +79,23 @@ def supported(robot: Any, controller: Any, environment: Any, sensor: Any) -> boo
     return native_environment(environment)[0]
 
 
+def _guarded(progress: Callable[[float], None] | None,
+             sources: list[Any]) -> Callable[[float], None] | None:
+    """``progress``, refusing a model changed while the compiled run holds its copy (a progress
+    callback is the one user code that runs during it)."""
+    if progress is None:
+        return None
+
+    def call(fraction: float) -> None:
+        progress(fraction)
+        if any(source.changed() for source in sources):
+            raise InputError("robot.model", "the same values for the whole of a compiled run "
+                             "(change the model between runs)",
+                             "a model changed by the progress callback")
+
+    return call
+
+
 def run(robot: Any, controller: Any, environment: Any, sensor: Any, q: Any, v: Any,
         n_ctrl: int, sub: int, dt: float, control_dt: float, integrator: str,
         limits: Any, max_kinetic_energy: float, progress: Callable[[float], None] | None,
@@ -102,8 +120,10 @@ def run(robot: Any, controller: Any, environment: Any, sensor: Any, q: Any, v: A
             filter_a = control_dt / (control_dt + 1.0 / (2.0 * np.pi * sensor.cutoff))
     env = native_environment(environment)[1]
     nat = controller._native if controller is not None else None
+    sources = [native_source(robot)]
     if nat is not None:
         controller._source.sync()  # the controller's native model equals its model now
+        sources.append(controller._source)
     saturate = limits is not None
     lim = np.asarray(limits, dtype=float) if saturate else np.zeros(robot.nv)
     result = core().run(
@@ -112,8 +132,8 @@ def run(robot: Any, controller: Any, environment: Any, sensor: Any, q: Any, v: A
         noise, has_filter, filter_a, saturate, lim, float(max_kinetic_energy), log.t, log.q,
         log.v, log.q_des, log.v_des, log.tau, log.tau_command, log.tool_position,
         log.tool_position_des, log.tool_velocity, log.tool_velocity_des, log.tool_rotation,
-        log.wrench, log.wrench_measured, log.energy, log.monitor, log.saturated, progress,
-        CHECK_EVERY)
+        log.wrench, log.wrench_measured, log.energy, log.monitor, log.saturated,
+        _guarded(progress, sources), CHECK_EVERY)
     status = result.status
     if status == 0:
         return log
