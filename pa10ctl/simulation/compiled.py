@@ -18,8 +18,9 @@ NumPy generator before the run (one ``standard_normal`` row of 6 per control ste
 Python loop draws step by step), so both paths see the same noise. The native models of the plant
 and of the controller are brought to the Python models' current values first
 (:func:`pa10ctl.native.native_model`, ``NativeSource.sync``), and a model changed during the run
-(by the progress callback, the only user code that runs then) stops it with an InputError. Ctrl-C is checked every
-``check_every`` control steps and raises ``KeyboardInterrupt`` as in the Python loop.
+(by the progress callback, the only user code that runs then) stops it with an InputError.
+Ctrl-C is checked every ``check_every`` control steps and raises ``KeyboardInterrupt`` as in the
+Python loop.
 """
 
 from __future__ import annotations
