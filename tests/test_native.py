@@ -538,6 +538,15 @@ def test_gain_arrays_are_read_only(load_robot, label, name) -> None:
         array[...] = 1e4
 
 
+@pytest.mark.parametrize(("label", "field"), [("osid_zyz", "p0"), ("imp_fm", "_delta"),
+                                              ("adm_const", "rotation"), ("jid_poly", "q0"),
+                                              ("jid_via", "_a2")])
+def test_a_trajectory_in_use_cannot_change_behind_the_twin(load_robot, label, field) -> None:
+    c = _controllers(load_robot("pa10"))[label]()
+    with pytest.raises(ValueError, match="read-only"):
+        getattr(c.trajectory, field)[...] = 0.5
+
+
 def test_the_273_newton_metre_case_kp_cannot_be_changed_behind_the_twin(load_robot) -> None:
     """The reported case: kp raised after construction moved the Python law by 273 N m and not
     the compiled one; the assignment is refused, so both keep the law they were built with."""

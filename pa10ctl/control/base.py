@@ -20,7 +20,7 @@ position [m], NaN when the controller has none) and ``monitor`` values named by
 The parameters of a shipped controller (its gains, reference, options: the names in its class's
 ``parameters``) are fixed at construction: they are validated there and the compiled law is built
 from them, so assigning one afterwards raises :class:`~pa10ctl.errors.InputError` and the gain
-arrays are read-only; build a new controller instead. The model is followed instead: a
+arrays (and the arrays of its trajectory) are read-only; build a new controller instead. The model is followed instead: a
 ``pin.Model`` changed in place (``robot.model.gravity``, inertias, armature, ...) is what the Python
 law reads at its next step, and the native model copies it again before its next step (see
 :mod:`pa10ctl.native`), so the compiled law and the Python law never differ.
@@ -196,11 +196,17 @@ class Controller(ABC):
             setattr(self, name, getattr(twin, name))
 
     def _fix_parameters(self) -> None:
-        """Make the parameters' arrays read-only and refuse their assignment from now on."""
+        """Make the parameters' arrays read-only (the trajectory's too: the compiled law holds
+        a copy of its points) and refuse their assignment from now on."""
         for name in self.parameters:
             value = getattr(self, name, None)
-            if isinstance(value, np.ndarray):
-                value.flags.writeable = False
+            if name == "trajectory" and value is not None:
+                arrays = list(vars(value).values())
+            else:
+                arrays = [value]
+            for array in arrays:
+                if isinstance(array, np.ndarray):
+                    array.flags.writeable = False
         self._fixed = True
 
     def _native_step(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
