@@ -20,10 +20,11 @@ position [m], NaN when the controller has none) and ``monitor`` values named by
 The parameters of a shipped controller (its gains, reference, options: the names in its class's
 ``parameters``) are fixed at construction: they are validated there and the compiled law is built
 from them, so assigning one afterwards raises :class:`~pa10ctl.errors.InputError` and the gain
-arrays (and the arrays of its trajectory) are read-only; build a new controller instead. The model is followed instead: a
-``pin.Model`` changed in place (``robot.model.gravity``, inertias, armature, ...) is what the Python
-law reads at its next step, and the native model copies it again before its next step (see
-:mod:`pa10ctl.native`), so the compiled law and the Python law never differ.
+arrays (and the arrays of its trajectory) are read-only; build a new controller instead. The
+model is followed instead: a ``pin.Model`` changed in place (``robot.model.gravity``, inertias,
+armature, ...) is what the Python law reads at its next step, and the native model copies it
+again before its next step (see :mod:`pa10ctl.native`), so the compiled law and the Python law
+never differ.
 """
 
 from __future__ import annotations
