@@ -466,6 +466,7 @@ def _bad_binding_calls(robot: Any) -> dict[str, tuple[Callable[[], Any], str]]:
                              "a0, a1, a2, a3"),
         "line law": (lambda: c.CartesianLine(np.zeros(3), np.zeros(3), np.eye(3), 1.0, 0.0, 9),
                      "law"),
+        "time law": (lambda: c.time_law(-1, 0.5, 1.0), "law"),
         "reference size": (lambda: c.PDGravity(nm, c.JointReference(
             0, np.zeros(4), np.zeros(4), 1.0, 0.0, 0, np.zeros(1), np.zeros((0, 4)),
             np.zeros((0, 4)), np.zeros((0, 4)), np.zeros((0, 4))), eye, eye), "reference q0"),
@@ -483,8 +484,8 @@ def _bad_binding_calls(robot: Any) -> dict[str, tuple[Callable[[], Any], str]]:
 
 BINDING_CASES = ["rnea q", "aba tau", "crba q", "frame index", "negative frame", "reset v",
                  "time_step q", "time_floor v", "reference kind", "via coefficients", "line law",
-                 "reference size", "joint gain", "task gain", "task frame", "posture size",
-                 "model rows"]
+                 "time law", "reference size", "joint gain", "task gain", "task frame",
+                 "posture size", "model rows"]
 
 
 @pytest.mark.parametrize("case", BINDING_CASES)

@@ -100,6 +100,11 @@ void check_shape(const std::string& argument, const M& m, Eigen::Index rows, Eig
            "shape (" + std::to_string(m.rows()) + ", " + std::to_string(m.cols()) + ")");
 }
 
+// A time law code of pa10ctl.native.law_code.
+void check_law(int law) {
+  if (law < 0 || law > 2) refuse("law", "0 (linear), 1 (cubic) or 2 (quintic)", std::to_string(law));
+}
+
 // 0 <= index < count.
 void check_index(const std::string& argument, long long index, long long count) {
   if (index < 0 || index >= count)
@@ -1211,7 +1216,7 @@ JointReference make_joint_reference(int kind, const Vec& q0, const Vec& delta, d
                                     const Mat& a1, const Mat& a2, const Mat& a3) {
   if (kind < 0 || kind > 2) refuse("kind", "0 (hold), 1 (polynomial) or 2 (via points)",
                                    std::to_string(kind));
-  if (law < 0 || law > 2) refuse("law", "0 (linear), 1 (cubic) or 2 (quintic)", std::to_string(law));
+  check_law(law);
   if (kind == 1) check_size("delta", delta.size(), q0.size(), "joint values (the size of q0)");
   if (kind == 2) {
     if (times.size() < 2) refuse("times", "at least 2 knot times", std::to_string(times.size()));
@@ -1235,7 +1240,7 @@ JointReference make_joint_reference(int kind, const Vec& q0, const Vec& delta, d
 
 CartesianLine make_line(const Vec3& p0, const Vec3& delta, const Mat3& R, double duration,
                         double start, int law) {
-  if (law < 0 || law > 2) refuse("law", "0 (linear), 1 (cubic) or 2 (quintic)", std::to_string(law));
+  check_law(law);
   CartesianLine l;
   l.p0 = p0;
   l.delta = delta;
@@ -1360,6 +1365,7 @@ NB_MODULE(_core, m) {
       });
 
   m.def("time_law", [](int law, double t, double T) {
+    check_law(law);
     return Eigen::Vector3d(time_law(static_cast<Law>(law), t, T));
   });
 
