@@ -36,6 +36,8 @@ class SlotineLi(JointSpaceController):
         self.kd = gain_matrix(kd, self.nv, "kd")
         self._attach_native()
 
+    parameters: tuple[str, ...] = JointSpaceController.parameters + ("lam", "kd")
+
     def _native_law(self, core: Any, model: Any, ref: Any) -> Any:
         return core.SlotineLi(model, ref, self.lam, self.kd)
 

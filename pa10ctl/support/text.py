@@ -1,4 +1,4 @@
-"""Names escaped for the format they go into: CSV, Markdown, HTML and the terminal.
+"""Names escaped for the format they go into: CSV, Markdown, HTML, the terminal and XML comments.
 
 Robot, joint and frame names come from description files a user may not have written. Each
 output format gets its own escaping, applied where the text is written:
@@ -18,6 +18,10 @@ output format gets its own escaping, applied where the text is written:
   (``\\x0a``, ``\\u2028``), so the text cannot end its line and start another;
 * :func:`plot_text`: text drawn by Matplotlib (titles, legend labels): on one line as for
   :func:`line_text`, with ``$`` escaped, so a name is never parsed as mathtext.
+* :func:`xml_comment_text`: the text of an XML comment (``xml.etree.ElementTree.Comment``, which
+  writes it as given): ``--`` (which XML forbids inside a comment, and which ``-->`` needs)
+  becomes ``- -``, a final ``-`` gets a space after it, and control characters become escapes
+  as for the terminal.
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ import re
 from collections.abc import Sequence
 
 __all__ = ["csv_cell", "csv_line", "html_text", "line_text", "markdown_code", "markdown_text",
-           "plot_text", "terminal_text"]
+           "plot_text", "terminal_text", "xml_comment_text"]
 
 _FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
 _MARKDOWN = re.compile(r"[\\`*\[\]|~$]|(?<!\w)_|_(?!\w)")
@@ -91,3 +95,12 @@ def markdown_code(text: str, info: str = "") -> str:
     runs = [len(r) for r in re.findall(r"`+", text)]
     fence = "`" * max(3, max(runs, default=0) + 1)
     return f"{fence}{info}\n{text}\n{fence}"
+
+
+def xml_comment_text(text: str) -> str:
+    """``text`` as the body of an XML comment that ends where it should (see the module
+    docstring); markup inside it stays comment text."""
+    safe = terminal_text(text)
+    while "--" in safe:
+        safe = safe.replace("--", "- -")
+    return safe + " " if safe.endswith("-") else safe
