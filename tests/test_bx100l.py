@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import csv
-import math
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
-from thesis_tables import ERRATUM, ERRATUM_MODEL_VALUE, TABLE_4_1, TABLE_4_10
+from thesis_tables import ERRATUM, ERRATUM_MODEL_VALUE, TABLE_4_1, TABLE_4_10, close_to_printed
 
 from pa10ctl import replacement as programs
 from pa10ctl.robots import bx100l, ux150
@@ -19,8 +18,8 @@ DEG = np.pi / 180.0
 
 
 
-def _close_to_printed(a: float, p: float) -> bool:
-    return abs(a - p) <= 0.5 * 10 ** (math.floor(math.log10(abs(p))) - 4) * (1 + 1e-9)
+def _close_to_printed(a: float, p: float) -> bool:  # joint values and positions
+    return close_to_printed(a, p)
 
 
 @pytest.fixture(scope="module")
@@ -43,10 +42,10 @@ def test_table_4_10_from_the_csv_path_except_the_erratum(pg0_output: list[dict[s
     dst = np.array([[float(r[f"dst_{n}"]) for n in names] for r in pg0_output])
     for (i, j), p in np.ndenumerate(TABLE_4_10):
         if (i, j) == ERRATUM:
-            assert _close_to_printed(dst[i, j], ERRATUM_MODEL_VALUE)
-            assert not _close_to_printed(dst[i, j], p)
+            assert close_to_printed(dst[i, j], ERRATUM_MODEL_VALUE, angle=j >= 3)
+            assert not close_to_printed(dst[i, j], p, angle=j >= 3)
         else:
-            assert _close_to_printed(dst[i, j], p), (i, j, dst[i, j], p)
+            assert close_to_printed(dst[i, j], p, angle=j >= 3), (i, j, dst[i, j], p)
     dev = np.array([[float(r[f"dev_{n}"]) for n in names] for r in pg0_output])
     np.testing.assert_allclose(dev, dst - np.array(
         [[float(r[f"src_{n}"]) for n in names] for r in pg0_output]), atol=1e-8)  # 12 digits

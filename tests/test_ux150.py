@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import csv
-import math
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
 import yourdfpy
-from thesis_tables import TABLE_4_9
+from thesis_tables import TABLE_4_9, close_to_printed
 
 from pa10ctl import replacement as programs
 from pa10ctl.poses import dh_matrices, matrix_to_pose, rot_z_batch
@@ -23,10 +22,11 @@ DEG = np.pi / 180.0
 
 
 def assert_printed_digits(actual: np.ndarray, printed: np.ndarray) -> None:
-    """Equal to the printed value within half a unit of its 5th significant digit."""
-    for a, p in zip(np.ravel(actual), np.ravel(printed), strict=True):
-        tol = 0.5 * 10 ** (math.floor(math.log10(abs(p))) - 4) * (1 + 1e-9)
-        assert abs(a - p) <= tol, f"{a} != printed {p} (tolerance {tol})"
+    """Pose rows ``x y z roll pitch yaw`` [mm, deg] equal to the printed ones within half a unit
+    of their 5th significant digit, the angles modulo 360."""
+    for (i, j), p in np.ndenumerate(printed):
+        a = np.asarray(actual)[i, j]
+        assert close_to_printed(a, p, angle=j >= 3), f"{a} != printed {p}"
 
 
 def _random_q(rng: np.random.Generator, n: int) -> np.ndarray:

@@ -41,3 +41,12 @@ ERRATUM = (1, 5)                        # (step 2, yaw) of Table 4.10
 ERRATUM_MODEL_VALUE = -178.666
 TABLE_4_10_CORRECTED = TABLE_4_10.copy()
 TABLE_4_10_CORRECTED[ERRATUM] = ERRATUM_MODEL_VALUE
+
+
+def close_to_printed(actual: float, printed: float, angle: bool = False) -> bool:
+    """``actual`` equals the printed value within half a unit of its 5th significant digit;
+    an angle [deg] is compared modulo 360 (-180 and 180 are one angle)."""
+    diff = actual - printed
+    if angle:
+        diff = (diff + 180.0) % 360.0 - 180.0
+    return abs(diff) <= 0.5 * 10 ** (np.floor(np.log10(abs(printed))) - 4) * (1 + 1e-9)
