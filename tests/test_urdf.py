@@ -581,3 +581,23 @@ def test_joint_moving_no_inertia_warns(extra: str, warns: bool) -> None:
                          "mass and inertia, or the joint an armature"] if warns else [])
     M = pin.crba(robot.model, robot.data, np.zeros(2))
     assert (M[1, 1] == 0.0) == warns
+
+
+@pytest.mark.parametrize("name", ["S1--x", "S1-", "S1-->", "S1---"])
+def test_a_name_in_a_urdf_comment_cannot_end_it(name: str) -> None:
+    """The PA10-7C's first link carries an XML comment naming its joint and link: a name with
+    ``--`` (which XML forbids in a comment) or ending in ``-`` still gives a well-formed URDF
+    that loads with the same model."""
+    import xml.etree.ElementTree as ET
+
+    text = (Path(pa10ctl.__file__).parent / "robots" / "pa10_7c.toml").read_text("utf-8")
+    assert 'name = "S1"' in text
+    desc = parse_description(text.replace('name = "S1"', f'name = "{name}"'), file="k.toml")
+    urdf = description_to_urdf(desc)
+    root = ET.fromstring(urdf.encode())  # well formed
+    assert name in {j.get("name") for j in root.iter("joint")}
+    plain = from_description(parse_description(text, file="p.toml"))
+    robot = from_description(desc)
+    q = plain.random_configuration(np.random.default_rng(0))
+    np.testing.assert_allclose(pin.crba(robot.model, robot.data, q),
+                               pin.crba(plain.model, plain.data, q), atol=1e-12)

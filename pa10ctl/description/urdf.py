@@ -49,6 +49,7 @@ from pa10ctl.spatial import (
     transform,
 )
 from pa10ctl.support.files import write_output
+from pa10ctl.support.text import xml_comment_text
 
 __all__ = [
     "description_to_urdf", "row_transforms", "write_urdf", "link_name", "validate_urdf",
@@ -262,7 +263,8 @@ def description_to_urdf(desc: RobotDescription, lock: bool = True) -> str:
 
 
 def _consistent_comment(row: JointRow, dh: DHConvention) -> str:
-    """The URDF comment beside an inertia written from ``link.consistent`` (ASCII only)."""
+    """The URDF comment beside an inertia written from ``link.consistent``, through
+    :func:`~pa10ctl.support.text.xml_comment_text` (the joint's and link's names are in it)."""
     from pa10ctl.description.parse import joint_axis_in_link_frame
 
     def fmt(values: Any) -> str:
@@ -270,14 +272,14 @@ def _consistent_comment(row: JointRow, dh: DHConvention) -> str:
 
     n = np.round(joint_axis_in_link_frame(row, dh), 12)
     moment = float(n @ row.link.inertia_matrix() @ n)
-    return (f" Inertia of {link_name(row)}: the description's published tensor (Ixx Iyy Izz Ixy "
+    return xml_comment_text(f" Inertia of {link_name(row)}: the description's published tensor (Ixx Iyy Izz Ixy "
             f"Ixz Iyz = {fmt(row.link.inertia)} kg m^2) breaks the triangle inequality; written "
             f"here is its consistent replacement (link.consistent: {fmt(row.link.consistent)}). "
             f"Joint {row.name} is the first moving joint after the fixed base and turns only "
             f"about the axis ({fmt(n)}) of this inertia's frame, so only the moment about that "
             f"axis ({moment:.12g} kg m^2, unchanged) enters the dynamics: every joint torque of "
             "the arm on a fixed (welded) base is unchanged. On a floating base the other "
-            "moments would act. ")
+            "moments would act. ")  # a name with "--" cannot end the comment
 
 
 def write_urdf(description: str | Path, out: str | Path) -> Path:
