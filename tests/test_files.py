@@ -439,3 +439,16 @@ def test_a_second_sigterm_during_the_cleanup_leaves_nothing(tmp_path: Path, writ
         os.killpg(proc.pid, signal.SIGTERM)
     assert proc.wait(60) != 0
     assert list(tmp_path.iterdir()) == []  # no temporary file, no scratch folder
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+def test_a_device_that_refuses_the_bytes_leaves_every_regular_target(tmp_path: Path) -> None:
+    """A device among the outputs is written before the regular files are renamed into place:
+    when it fails (``/dev/full``: no space), nothing else of the set appears or changes."""
+    old = tmp_path / "old.md"
+    old.write_text("before\n")
+    new = tmp_path / "new.csv"
+    with pytest.raises(OSError, match="/dev/full"):
+        write_outputs({new: "a,b\n", old: "after\n", Path("/dev/full"): "page\n"})
+    assert not new.exists() and old.read_text() == "before\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["old.md"]  # no temporary left

@@ -351,7 +351,9 @@ def staged_outputs(paths: Sequence[str | os.PathLike[str]],
     SIGINT removes them and leaves every target as it was; a second signal during that cleanup
     waits until it is done. The temporary files of a process that was killed are removed by
     the next run that writes the same target. A target that exists but is not a regular file
-    (a device, a FIFO) is staged in an anonymous temporary file and copied to it at the end.
+    (a device, a FIFO) is staged in an anonymous temporary file and copied to it at the end,
+    before any regular target is renamed: a device that refuses the bytes (``/dev/full``) leaves
+    every regular target as it was.
 
     Args:
         paths: the output files.
@@ -393,15 +395,20 @@ def staged_outputs(paths: Sequence[str | os.PathLike[str]],
             if tmp is not None:
                 os.fsync(stream.fileno())
                 os.chmod(tmp, stat.S_IMODE(mode) if mode is not None else 0o666 & ~_umask())
+        # /dev/null, a FIFO: written directly, never renamed, and before any regular file is
+        # renamed into place, so a device that refuses the bytes (/dev/full) leaves them all
+        for stream, tmp, target, _mode in staged:
+            if tmp is None:
+                stream.seek(0)
+                try:
+                    with open(target, "wb", buffering=0) as f:
+                        shutil.copyfileobj(stream, f)
+                except OSError as exc:
+                    raise OSError(exc.errno, exc.strerror, str(target)) from None
         for stream, tmp, target, _mode in staged:
             if tmp is not None:
                 stream.close()
                 os.replace(tmp, target)
-        for stream, tmp, target, _mode in staged:
-            if tmp is None:  # /dev/null, a FIFO: written directly, never renamed
-                stream.seek(0)
-                with open(target, "wb", buffering=0) as f:
-                    shutil.copyfileobj(stream, f)
 
 
 _TEMPORARY = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.[A-Za-z0-9_]{8}\.tmp$")
