@@ -500,11 +500,15 @@ def test_files_that_are_not_regular_files_are_refused_at_once(
 
 
 def test_a_base_offset_that_overflows_is_refused_before_writing(tmp_path: Path) -> None:
-    """A base offset of 1e308 m moves the transformation points to inf: refused, nothing
-    written."""
-    with pytest.raises(InputError, match=r"finite X Y Z within \+-1e\+06 mm") as info:
+    """A base offset of 1e308 m is refused as a pose beyond the bounds; one within them that
+    moves a transformation point beyond them is refused too: nothing written."""
+    with pytest.raises(InputError, match="angles are not wrapped") as info:
         convert_as(asp.parse_as(CELL), "ux150", "bx100l", "exact",
                    base_offset=[1e308, 0, 0, 0, 0, 0])
+    assert info.value.argument == "base_offset"
+    with pytest.raises(InputError, match=r"finite X Y Z within \+-1e\+06 mm") as info:
+        convert_as(asp.parse_as(CELL), "ux150", "bx100l", "exact",
+                   base_offset=[999.9999, 0, 0, 0, 0, 0])  # [m]: the points move beyond 1 km
     assert info.value.argument == "base_offset"
     with pytest.raises(InputError, match="finite new values for point 'at_a'"):
         asp.render(asp.parse_as(CELL), trans={"at_a": [np.inf, 0, 0, 0, 0, 0]})

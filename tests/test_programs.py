@@ -282,6 +282,12 @@ def test_bad_requests() -> None:
         programs.convert(q, "ux150", "bx100l", "thesis", branch="JMV3")
     with pytest.raises(InputError, match="orthonormal"):
         programs.convert(q, "ux150", "bx100l", "exact", base_offset=2 * np.eye(4))
+    # a pose option is bounded like a program point, and its angles are never wrapped
+    for pose in ([1e6, 0, 0, 0, 0, 0], [0, 0, 0, 1e308, 0, 0], [0, 0, 0, 0, 0, 7.2e10],
+                 [0, 0, np.nan, 0, 0, 0]):
+        for option in ("base_offset", "tool"):
+            with pytest.raises(InputError, match="angles are not wrapped"):
+                programs.convert(q, "ux150", "bx100l", "exact", **{option: pose})
     with pytest.raises(InputError, match="program"):
         programs.convert(q[:, :5], "ux150", "bx100l")
     jmv2 = programs.convert(q, "ux150", "bx100l", "thesis", branch="JMV2")

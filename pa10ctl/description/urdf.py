@@ -272,7 +272,8 @@ def _consistent_comment(row: JointRow, dh: DHConvention) -> str:
 
     n = np.round(joint_axis_in_link_frame(row, dh), 12)
     moment = float(n @ row.link.inertia_matrix() @ n)
-    return xml_comment_text(f" Inertia of {link_name(row)}: the description's published tensor (Ixx Iyy Izz Ixy "
+    return xml_comment_text(
+            f" Inertia of {link_name(row)}: the description's published tensor (Ixx Iyy Izz Ixy "
             f"Ixz Iyz = {fmt(row.link.inertia)} kg m^2) breaks the triangle inequality; written "
             f"here is its consistent replacement (link.consistent: {fmt(row.link.consistent)}). "
             f"Joint {row.name} is the first moving joint after the fixed base and turns only "

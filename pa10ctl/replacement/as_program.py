@@ -59,7 +59,12 @@ from pathlib import Path
 import numpy as np
 
 from pa10ctl.errors import AsProgramError, InputError, InputFileError
-from pa10ctl.replacement.program_csv import angle_problem, line_too_long, parse_number
+from pa10ctl.replacement.program_csv import (
+    MAX_POSITION_MM,
+    angle_problem,
+    line_too_long,
+    parse_number,
+)
 from pa10ctl.support.arrays import Array
 from pa10ctl.support.files import read_input
 from pa10ctl.support.text import line_text
@@ -83,9 +88,6 @@ _LABEL_RE = re.compile(r"^\s*([A-Za-z_]\w*|\d+):(?!=)")
 _MOTIONS = ("JMOVE", "LMOVE")
 _SETTINGS = ("SPEED", "ACCURACY", "TOOL", "BASE")
 _TRANS_FIELDS = ("X", "Y", "Z", "O", "A", "T")
-MAX_POSITION_MM = 1e6
-"""Largest X, Y, Z magnitude of a transformation point read or written [mm] (1 km, far beyond
-any robot cell; a written value then always fits a line of at most 1000 characters)."""
 _DECIMAL_COMMA = re.compile(r"[0-9],[0-9]")
 _DECIMAL_NUMBER = re.compile(r"[^\s,]+(?:,[0-9][^\s,]*)+")
 _BREAK = re.compile(r"\r\n|\n|\r")

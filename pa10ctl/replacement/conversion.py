@@ -39,7 +39,7 @@ import pinocchio as pin
 from pa10ctl.errors import InputError
 from pa10ctl.model import Robot, as_robot
 from pa10ctl.poses import matrix_to_pose, pose_to_matrix
-from pa10ctl.replacement.program_csv import Program
+from pa10ctl.replacement.program_csv import MAX_ANGLE_DEG, MAX_POSITION_MM, Program
 from pa10ctl.support.arrays import DEG, Array
 
 __all__ = ["Conversion", "Mode", "POSE_NAMES", "convert", "pose_mm_deg"]
@@ -174,6 +174,12 @@ def _transform(value: Array | Sequence[float] | None, what: str) -> Array | None
         return None
     arr = np.asarray(value, dtype=float)
     if arr.shape == (6,):
+        if not (np.all(np.isfinite(arr)) and np.all(np.abs(arr[:3]) <= MAX_POSITION_MM / 1000.0)
+                and np.all(np.abs(arr[3:]) <= MAX_ANGLE_DEG * DEG)):
+            shown = ", ".join(f"{v:.6g}" for v in (*(arr[:3] * 1000.0), *(arr[3:] / DEG)))
+            raise InputError(what, f"a pose [x y z R P Y] with positions within "
+                             f"+-{MAX_POSITION_MM:g} mm and angles within +-{MAX_ANGLE_DEG:g} "
+                             "deg (angles are not wrapped)", f"[{shown}] [mm, deg]")
         arr = pose_to_matrix(arr)
     if arr.shape != (4, 4) or not np.all(np.isfinite(arr)):
         raise InputError(what, "a finite 4x4 transform or a pose [x y z R P Y] [m, rad]",

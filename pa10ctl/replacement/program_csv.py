@@ -24,7 +24,8 @@ from pa10ctl.errors import InputError, InputFileError, ProgramError
 from pa10ctl.support.arrays import DEG, Array
 from pa10ctl.support.files import open_input, read_input, write_output
 
-__all__ = ["COLUMNS", "MAX_ANGLE_DEG", "MAX_LINE_CHARS", "MAX_STEP", "MAX_STREAMED_PROGRAM_BYTES",
+__all__ = ["COLUMNS", "MAX_ANGLE_DEG", "MAX_LINE_CHARS", "MAX_POSITION_MM", "MAX_STEP",
+           "MAX_STREAMED_PROGRAM_BYTES",
            "Program", "angle_problem", "decimal_comma_hint", "iter_program", "line_too_long",
            "parse_number", "parse_program", "read_program", "write_program"]
 
@@ -34,7 +35,10 @@ MAX_LINE_CHARS = 1000
 MAX_STEP = 10**9
 """Largest step number accepted (steps are 0 <= step <= MAX_STEP, strictly increasing)."""
 MAX_ANGLE_DEG = 720.0
-"""Largest joint angle magnitude accepted in a program [deg] (two turns either way)."""
+"""Largest angle magnitude accepted in a program or a pose option [deg] (two turns either way)."""
+MAX_POSITION_MM = 1e6
+"""Largest position magnitude accepted in a program point or a pose option [mm] (1 km, far
+beyond any robot cell; a written value then always fits a line of at most 1000 characters)."""
 MAX_STREAMED_PROGRAM_BYTES = 4 * 1024**3
 """Largest program file :func:`iter_program` reads [bytes] (4 GiB, about 50 million steps)."""
 _BLOCK_BYTES = 1 << 20  # bytes read at a time by iter_program
