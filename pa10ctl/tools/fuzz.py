@@ -40,9 +40,11 @@ and the failures, which a campaign must not produce:
 ``partial_output``
     an error, but an output or temporary file was left in the folder;
 ``slow``
-    the case took longer than ``time_limit`` (1 s);
+    the case took more than ``time_limit`` (1 s) of CPU time (the process's: what the case
+    costs, not how loaded the machine is);
 ``hang``
-    the case was stopped after ``hang_limit`` seconds (main thread only, by ``SIGALRM``).
+    the case was stopped after ``hang_limit`` seconds of wall time (main thread only, by
+    ``SIGALRM``).
 
 Run a campaign with ``python -m pa10ctl.tools.fuzz --minutes 10`` (or ``--inputs 5000``); it
 prints the
@@ -820,7 +822,7 @@ def run_case(runner: _Runner, target: str, base: str, data: bytes, mutations: Se
 
         previous = signal.signal(signal.SIGALRM, on_alarm)
         signal.setitimer(signal.ITIMER_REAL, hang_limit)
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
     outcome, message = "accepted", ""
     try:
         with warnings.catch_warnings():
@@ -843,8 +845,10 @@ def run_case(runner: _Runner, target: str, base: str, data: bytes, mutations: Se
             signal.setitimer(signal.ITIMER_REAL, 0.0)
             signal.signal(signal.SIGALRM, previous)
     seconds = time.perf_counter() - start
-    if seconds > time_limit and outcome not in FAILURES:
-        outcome, message = "slow", f"{seconds:.2f} s > {time_limit:g} s; {message}"
+    cpu_seconds = time.process_time() - start_cpu  # what the case costs, whatever the load
+    if cpu_seconds > time_limit and outcome not in FAILURES:
+        outcome, message = "slow", (f"{cpu_seconds:.2f} s of CPU time > {time_limit:g} s "
+                                    f"({seconds:.2f} s wall); {message}")
     return Case(target, base, tuple(mutations), outcome, seconds, message[:300])
 
 
@@ -905,7 +909,7 @@ def run_fuzz(inputs: int | None = None, minutes: float | None = None, seed: int 
         minutes: stop after this wall time [min].
         seed: seed of the mutations (a campaign is reproducible from it).
         targets: any of ``"toml"``, ``"urdf"``, ``"csv"``, ``"as"``.
-        time_limit: a case taking longer counts as ``slow`` [s].
+        time_limit: a case taking more CPU time counts as ``slow`` [s].
         keep: failing cases kept in the report.
         folder: scratch folder (default: a temporary folder, removed afterwards).
         progress: called after each case with the fraction of the campaign done, from 0 to 1:
@@ -990,7 +994,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--targets", default=",".join(TARGETS),
                    help="comma-separated subset of toml,urdf,csv,as (default: all)")
     p.add_argument("--time-limit", type=float, default=1.0,
-                   help="a case slower than this is a failure [s] (default 1)")
+                   help="a case taking more CPU time than this is a failure [s] (default 1)")
 
 
 def run_from_args(args: argparse.Namespace, progress: Callable[[float], None] | None = None
