@@ -374,8 +374,7 @@ def test_fuzz_as_cases_with_hostile_files(mutation: str, tmp_path: Path) -> None
     base, text = fuzz.base_inputs(0)["as"][0]
     case = fuzz.run_case(runner, "as", base, text.encode(), [mutation], random.Random(1))
     expected = "typed_error" if mutation.startswith("input") else "accepted"
-    assert case.outcome == expected, case
-    assert case.seconds < 1.0
+    assert case.outcome == expected, case  # not "slow": under a second of CPU time
 
 
 def test_fuzz_is_reproducible_from_its_seed() -> None:
@@ -402,8 +401,10 @@ def test_fuzz_classifies_failures(behaviour: str, outcome: str,
             raise pa10ctl.errors.UrdfError(str(path), "something is wrong")
         if behaviour == "located":
             raise ProgramError(str(path), 3, None, "bad")
-        if behaviour == "slow":
-            time.sleep(0.05)
+        if behaviour == "slow":  # 50 ms of CPU time: slow is what a case costs, not the load
+            end = time.process_time() + 0.05
+            while time.process_time() < end:
+                pass
             return ""
         return "non-finite mass matrix"
 
