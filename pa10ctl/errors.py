@@ -123,8 +123,9 @@ class InputFileError(InputError):
 
 
 class OutputConflict(InputError):
-    """An output path that clashes with another path of the same run: a usage error, the
-    command line exits with status 2."""
+    """An output path that clashes with another path of the same run, or with an entry of an
+    output folder that pa10ctl did not write: a usage error, the command line exits with
+    status 2."""
 
 
 class OutputNamedTwice(OutputConflict):

@@ -298,6 +298,8 @@ def _fuzz_once(subcommand: str, tokens: list[str], folder: Path) -> None:
     ["view", "pa10", "--port", "70000", "--html", "page.html"],
     ["replace", "program.as", "-o", "o.as", "--samples", "1000000000"],  # per segment
     ["replace", "program.as", "-o", "o.as", "--samples", "1"],
+    ["replace", "program.csv", "-o", "o.csv", "--samples", "50"],  # segment checks: AS only
+    ["replace", "program.csv", "-o", "o.csv", "--segment-tolerance", "2"],
     ["replace", "program.as", "-o", "o.as", "--segment-tolerance", "nan"],
     ["replace", "program.as", "-o", "o.as", "--segment-tolerance", "0"],
     ["replace", "program.as", "-o", "o.as", "--segment-tolerance", "-1"],
@@ -748,7 +750,7 @@ def test_a_folder_output_keeps_what_it_did_not_write(tmp_path: Path,
     (mine / "log.npz" / "data.bin").write_bytes(b"precious")
     status, _, err = _main(["simulate", "joint", "--duration", "0.01", "--quiet", "--out", mine],
                            capsys)
-    assert status == 1 and err.splitlines()[-1].endswith(f"{mine / 'log.npz'} is a folder")
+    assert status == 2 and err.splitlines()[-1].endswith(f"{mine / 'log.npz'} is a folder")
     assert [p.name for p in mine.iterdir()] == ["log.npz"]
     assert (mine / "log.npz" / "data.bin").read_bytes() == b"precious"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]  # no scratch folder left
@@ -763,3 +765,16 @@ def test_a_folder_output_keeps_what_it_did_not_write(tmp_path: Path,
         after = os.stat(private)
         assert (after.st_ino, after.st_mode) == (before.st_ino, before.st_mode)
     assert (private / "log.npz").is_file()
+
+
+@pytest.mark.parametrize("args, dest, value", [
+    (["place", "p.csv", "--x-range", "-1e3", "1e3"], "x_range", [-1000.0, 1000.0]),
+    (["replace", "p.csv", "-o", "o.csv", "--base-offset", "-1e3", "0", "-2.5E-1", "0", "0",
+      "-.5"], "base_offset", [-1000.0, 0.0, -0.25, 0.0, 0.0, -0.5]),
+    (["fk", "pa10", "-1e-1", "0", "0", "0", "0", "-3"], "q", [-0.1, 0, 0, 0, 0, -3.0]),
+])
+def test_negative_numbers_in_any_notation_are_values(args: list[str], dest: str,
+                                                     value: list[float]) -> None:
+    from pa10ctl.cli import get_argument_parser
+
+    assert getattr(get_argument_parser().parse_args(args), dest) == value

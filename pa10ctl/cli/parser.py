@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 
 from pa10ctl.cli.arguments import (
     MAX_PLACEMENT_CANDIDATES,
@@ -42,6 +43,9 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
         return text + " (default: %(default)s)"
 
 
+_NEGATIVE_NUMBER = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$")
+
+
 def get_argument_parser() -> argparse.ArgumentParser:
     """The argument parser of ``pa10ctl`` (one subparser per subcommand)."""
     parser = argparse.ArgumentParser(
@@ -53,6 +57,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
     def add(name: str, help: str) -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help, description=help, formatter_class=_Formatter)
         p.set_defaults(parser=p)
+        # a value such as -1e3 is a negative number, not an option (argparse of Python < 3.13
+        # knows only -1000 and -.5): no option of ours looks like a number
+        p._negative_number_matcher = _NEGATIVE_NUMBER  # type: ignore[attr-defined]
         return p
 
     number = _number
@@ -205,14 +212,15 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         "steps")
     p.add_argument("--torques-plot", type=_path,
                    help="PNG path (default <report stem>_torques.png)")
-    p.add_argument("--samples", type=_segment_samples, default=101,
-                   help="AS: samples per segment check, ends included")
+    p.add_argument("--samples", type=_segment_samples,
+                   help="AS: samples per segment check, ends included (default: 101)")
     p.add_argument("--segment", type=_integer(1, 2**31 - 1), metavar="LINE",
                    help="AS: the motion (its line number) --html plays with both robots "
                         "(default: the worst failed segment)")
-    p.add_argument("--segment-tolerance", default=1.0, metavar="MM",
+    p.add_argument("--segment-tolerance", metavar="MM",
                    type=_bounded(0.0, MAX_SEGMENT_TOLERANCE_MM, open_low=True, unit="mm"),
-                   help="AS: largest TCP distance between the robots along a JMOVE [mm]")
+                   help="AS: largest TCP distance between the robots along a JMOVE [mm] "
+                        "(default: 1)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=cmd_replace)
 

@@ -64,8 +64,9 @@ def _replace_as(args: argparse.Namespace, options: dict[str, Any]) -> int:
         raise InputError("--torques", "a CSV program (not yet for AS files)", args.program)
     if args.segment is not None and args.html is None:
         raise _Usage("--segment: expected --html PAGE with it (the segment the page plays)")
-    options["samples"] = args.samples
-    options["tolerance"] = args.segment_tolerance / 1000.0
+    options["samples"] = 101 if args.samples is None else args.samples
+    tolerance_mm = 1.0 if args.segment_tolerance is None else args.segment_tolerance
+    options["tolerance"] = tolerance_mm / 1000.0
     done = replace_as(args.program, args.output, args.source, args.target, args.mode,
                       report_path=args.report, html_path=args.html, segment=args.segment,
                       **options)
@@ -116,8 +117,10 @@ def cmd_replace(args: argparse.Namespace) -> int:
         "tool": _pose_option(args.tool), "check_limits": not args.no_limits}
     if Path(args.program).suffix.lower() == ".as":
         return _replace_as(args, options)
-    if args.segment is not None:
-        raise _Usage("--segment: expected an AS program (.as) with it")
+    for given, option in ((args.segment, "--segment"), (args.samples, "--samples"),
+                          (args.segment_tolerance, "--segment-tolerance")):
+        if given is not None:  # the segment checks are the AS path's
+            raise _Usage(f"{option}: expected an AS program (.as) with it")
     torque_options = _torque_options(args)
     cmp, overlay = None, None
     if torque_options is None and args.html is None:  # chunk by chunk, in bounded memory

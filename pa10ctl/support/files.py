@@ -59,7 +59,13 @@ from pathlib import Path
 from types import FrameType
 from typing import Any, BinaryIO
 
-from pa10ctl.errors import InputError, InputFileError, OutputIsInput, OutputNamedTwice
+from pa10ctl.errors import (
+    InputError,
+    InputFileError,
+    OutputConflict,
+    OutputIsInput,
+    OutputNamedTwice,
+)
 
 __all__ = [
     "DEFAULT_MAX_INPUT_BYTES",
@@ -608,9 +614,9 @@ def _merge_into(scratch: Path, out: Path, argument: str) -> None:
                     else "a file changed since pa10ctl wrote it")
         else:
             continue
-        raise InputError(argument, "a folder whose entries of the output names are absent or "
-                         "an earlier run's files (remove or rename the entry, or choose another "
-                         "folder)", f"{target} is {what}")
+        raise OutputConflict(argument, "a folder whose entries of the output names are absent "
+                             "or an earlier run's files (remove or rename the entry, or choose "
+                             "another folder)", f"{target} is {what}")
     new = {e.name: _fingerprint(os.lstat(e)) for e in entries if e.is_file()}
     kept = {name: fps for name, fps in record.items() if name not in new
             and (out / name).is_file()}
