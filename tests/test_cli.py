@@ -778,3 +778,16 @@ def test_negative_numbers_in_any_notation_are_values(args: list[str], dest: str,
     from pa10ctl.cli import get_argument_parser
 
     assert getattr(get_argument_parser().parse_args(args), dest) == value
+
+
+def test_a_reader_that_goes_away_ends_the_command_quietly() -> None:
+    """``pa10ctl fk ... | head -1``: the pipe closes before the command writes; it stops with
+    the shell's status of a command ended by SIGPIPE and no error line."""
+    proc = subprocess.Popen([sys.executable, "-m", "pa10ctl", "fk", "pa10", "0", "45", "0", "0",
+                             "45", "0", "--deg", "--thesis"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()  # the reader is gone before the first byte
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 141, err
+    assert err == ""

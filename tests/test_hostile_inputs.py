@@ -563,6 +563,18 @@ def test_a_run_too_large_is_refused_before_allocating(duration: float, dt: float
     assert peak < 10_000_000  # refused before the log (at least 0.57 GB) is allocated
 
 
+@pytest.mark.parametrize("threshold", [-3.0, 0.0, float("nan"), "1e5"])
+def test_a_divergence_threshold_that_is_no_energy_is_refused(threshold: object) -> None:
+    """Not a divergence at step 0: a threshold that is not a positive energy is bad input."""
+    from pa10ctl.errors import InputError
+    from pa10ctl.simulation import simulate
+
+    robot = pa10ctl.load("pa10")
+    with pytest.raises(InputError, match="^max_kinetic_energy: expected a positive energy"):
+        simulate(robot, None, 0.01, np.zeros(robot.nq),
+                 max_kinetic_energy=threshold)  # type: ignore[arg-type]
+
+
 def test_the_largest_run_allowed_is_accepted_by_the_bound() -> None:
     from pa10ctl.simulation.loop import MAX_LOG_ROWS, check_run_size, log_row_bytes
 

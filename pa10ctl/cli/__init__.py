@@ -21,6 +21,8 @@ and one module per command group: :mod:`~pa10ctl.cli.robot` (``urdf``, ``mjcf``,
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import sys
 import warnings
 from collections.abc import Sequence
@@ -99,6 +101,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Terminated:
         print(f"{name}: terminated (no output written)", file=sys.stderr)
         return 143
+    except BrokenPipeError:  # the reader went away (`pa10ctl fk ... | head -3`): stop quietly
+        with contextlib.suppress(OSError):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE, as a shell reports a command ended by it
     except OSError as exc:
         if args.debug:
             raise

@@ -407,6 +407,9 @@ def simulate(
     """
     if integrator not in ("rk4", "euler"):
         raise InputError("integrator", "'rk4' or 'euler'", repr(integrator))
+    if not (isinstance(max_kinetic_energy, (int, float)) and max_kinetic_energy > 0.0):
+        raise InputError("max_kinetic_energy", "a positive energy [J] (math.inf: no threshold)",
+                         repr(max_kinetic_energy))
     n_ctrl, sub = _steps(duration, dt, control_dt)
     check_run_size(duration, dt, control_dt, robot.nq, robot.nv,
                    len(getattr(controller, "monitor_names", ())))
