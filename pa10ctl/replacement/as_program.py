@@ -52,9 +52,11 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping, Sequence
+from array import array
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
@@ -222,10 +224,7 @@ class AsFile:
         for ln in self.lines:
             if ln.ending:
                 counts[ln.ending] += 1
-        best = max(counts.values())
-        if best == 0:
-            return "\n"
-        return next(e for e in ("\r\n", "\n", "\r") if counts[e] == best)
+        return newline_of(counts)
 
     def line(self, number: int) -> Line:
         """The line with 1-based ``number``."""
@@ -384,45 +383,64 @@ def _check_text(line: Line, file: str, section: str | None) -> None:
                              "expected ASCII/UTF-8 in programs, points and section lines")
 
 
-def parse_as(text: str, file: str = "<string>") -> AsFile:
-    """Parse the text of an AS save file (see the module docstring).
+class _Scanner:
+    """The reading rules of :func:`parse_as`, applied one line at a time (the one-shot reader
+    and the streamed conversion share them).
 
-    Raises:
-        AsProgramError: a line longer than
-            :data:`~pa10ctl.replacement.program_csv.MAX_LINE_CHARS`, a malformed point line, a
-            duplicate point or program, a motion to a point defined nowhere, a section without
-            ``.END``, an ``.END`` without a section, a file with neither a program nor a point.
+    Points are not kept: each is handed to ``point(joint, index, name, line, values, spans)``
+    (``index``: its 0-based position in its section kind, file order). The scanner keeps the
+    point names (lower case -> index, about 100 bytes per point, for duplicates and motion
+    targets), their line numbers (8 bytes per point), the programs and the line-ending counts.
     """
-    bom = text.startswith("\ufeff")
-    lines = _split_lines(text[1:] if bom else text)
-    for line in lines:
+
+    def __init__(self, file: str,
+                 point: Callable[[bool, int, str, Line, tuple[float, ...],
+                                  tuple[tuple[int, int], ...]], None]) -> None:
+        self.file = file
+        self._point = point
+        self.header = 0
+        self._in_header = True
+        self.endings = {e: 0 for e in ("\n", "\r\n", "\r")}
+        self.joints: dict[str, int] = {}     # lower-case name -> index
+        self.trans: dict[str, int] = {}
+        self.joint_lines = array("q")        # line of each joint point
+        self.trans_lines = array("q")
+        self.programs: dict[str, AsProgram] = {}
+        self._program_keys: dict[str, str] = {}   # lower-case name -> name
+        self.runtime: set[str] = set()
+        self.sections: list[tuple[str, str, int, int]] = []
+        self._kind: str | None = None
+        self._title, self._open = "", 0
+        self._statements: list[Statement] = []
+        self._prog_name, self._prog_args = "", ""
+
+    def feed(self, line: Line) -> None:
+        """Read one line (in file order).
+
+        Raises:
+            AsProgramError: as :func:`parse_as`, for this line.
+        """
+        file = self.file
         problem = line_too_long(line.text, "an AS statement, point or section line")
         if problem is not None:
             raise AsProgramError(file, line.number, None, None, problem)
-    header = 0
-    while header < len(lines) and lines[header].text.startswith(HEADER_MARK):
-        header += 1
-    joints: dict[str, JointPoint] = {}
-    trans: dict[str, TransPoint] = {}
-    programs: dict[str, AsProgram] = {}
-    program_keys: dict[str, str] = {}   # lower-case name -> name
-    runtime: set[str] = set()
-    sections: list[tuple[str, str, int, int]] = []
-    open_kind: str | None = None
-    open_title, open_line = "", 0
-    statements: list[Statement] = []
-    prog_name, prog_args = "", ""
-
-    for line in lines[header:]:
+        if line.ending:
+            self.endings[line.ending] += 1
         t = line.text
+        if self._in_header:
+            if t.startswith(HEADER_MARK):
+                self.header += 1
+                return
+            self._in_header = False
+        open_kind = self._kind
         if open_kind != "other":
-            _check_text(line, file, open_title if open_kind else None)
+            _check_text(line, file, self._title if open_kind else None)
         if open_kind is None:
             if not t.startswith(".") or t.startswith(".*"):
-                continue
+                return
             m = _SECTION_RE.match(t)
             if m is None:
-                continue
+                return
             name, rest = m.group(1).upper(), m.group(2)
             if name == "END":
                 raise AsProgramError(file, line.number, None, None,
@@ -433,76 +451,195 @@ def parse_as(text: str, file: str = "<string>") -> AsFile:
                 if pm is None:
                     raise AsProgramError(file, line.number, None, "name",
                                          "expected '.PROGRAM name(arguments)'")
-                prog_name, prog_args = pm.group(1), pm.group(2) or ""
-                if prog_name.lower() in program_keys:
-                    first = programs[program_keys[prog_name.lower()]]
+                prog_name = pm.group(1)
+                if prog_name.lower() in self._program_keys:
+                    first = self.programs[self._program_keys[prog_name.lower()]]
                     raise AsProgramError(file, line.number, None, "name",
                                          f"program '{prog_name}' is defined twice (first at line "
                                          f"{first.start}): expected unique program names")
-                open_kind, open_title, open_line = "program", t.strip(), line.number
-                statements = []
+                self._prog_name, self._prog_args = prog_name, pm.group(2) or ""
+                self._kind, self._title, self._open = "program", t.strip(), line.number
+                self._statements = []
             elif name in ("JOINTS", "TRANS") and not rest.strip():
-                open_kind, open_title, open_line = name.lower(), f".{name}", line.number
+                self._kind, self._title, self._open = name.lower(), f".{name}", line.number
             elif not rest.strip():
-                open_kind, open_title, open_line = "other", t.strip(), line.number
-            continue
+                self._kind, self._title, self._open = "other", t.strip(), line.number
+            return
         # inside a section
         if t.strip().upper() == ".END":
             if open_kind == "program":
-                programs[prog_name] = AsProgram(prog_name, prog_args, open_line, line.number,
-                                                tuple(statements))
-                program_keys[prog_name.lower()] = prog_name
-            sections.append((open_kind, open_title, open_line, line.number))
-            open_kind = None
-            continue
+                self.programs[self._prog_name] = AsProgram(
+                    self._prog_name, self._prog_args, self._open, line.number,
+                    tuple(self._statements))
+                self._program_keys[self._prog_name.lower()] = self._prog_name
+                self._statements = []
+            self.sections.append((open_kind, self._title, self._open, line.number))
+            self._kind = None
+            return
         m = _SECTION_RE.match(t)
         if m is not None and m.group(1).upper() in ("PROGRAM", "JOINTS", "TRANS"):
-            raise AsProgramError(file, line.number, open_title, None,
-                                 f"section opened at line {open_line} is not closed: expected "
+            raise AsProgramError(file, line.number, self._title, None,
+                                 f"section opened at line {self._open} is not closed: expected "
                                  f"'.END' before '{t.strip()}'")
         if open_kind == "program":
-            st = _statement(line, prog_name, file, open_title)
+            st = _statement(line, self._prog_name, file, self._title)
             if st is not None:
-                statements.append(st)
+                self._statements.append(st)
                 am = _ASSIGN_RE.match(st.keyword + (" " + st.argument if st.argument else ""))
                 if st.keyword in ("POINT", "HERE") and am:
-                    runtime.add(am.group(1).lstrip("#").lower())
+                    self.runtime.add(am.group(1).lstrip("#").lower())
         elif open_kind in ("joints", "trans"):
             s = t.strip()
             if not s or s.startswith(";"):
-                continue
+                return
             joint = open_kind == "joints"
-            name, values, spans = _parse_point(line, file, open_title, joint)
-            table: dict[str, JointPoint] | dict[str, TransPoint] = joints if joint else trans
-            if name.lower() in table:
-                first_line = table[name.lower()].line
-                raise AsProgramError(file, line.number, open_title, "name",
+            name, values, spans = _parse_point(line, file, self._title, joint)
+            keys, lines = (self.joints, self.joint_lines) if joint else \
+                (self.trans, self.trans_lines)
+            key = name.lower()
+            if key in keys:
+                raise AsProgramError(file, line.number, self._title, "name",
                                      f"point '{name}' is defined twice (first at line "
-                                     f"{first_line}): "
+                                     f"{lines[keys[key]]}): "
                                      "expected unique point names")
-            point = (JointPoint if joint else TransPoint)(name, line.number, values, spans)
-            table[name.lower()] = point  # type: ignore[assignment]
-    if open_kind is not None:
-        raise AsProgramError(file, open_line, open_title, None,
-                             "section is not closed: expected '.END' before the end of the file")
-    if not programs and not joints and not trans:
-        raise AsProgramError(file, None, None, None,
-                             "empty program: expected a '.PROGRAM name()' ... '.END' block or "
-                             "points in '.JOINTS' / '.TRANS' sections")
+            index = len(lines)
+            keys[key] = index
+            lines.append(line.number)
+            self._point(joint, index, name, line, values, spans)
 
-    for prog in programs.values():
-        for st in prog.statements:
-            if isinstance(st, Motion) and st.point is not None:
-                table_ok = st.joint and st.point in joints or not st.joint and st.point in trans
-                if not table_ok and st.point not in runtime:
-                    where = ".JOINTS ('#name j1 .. j6')" if st.joint else \
-                        ".TRANS ('name X Y Z O A T')"
-                    raise AsProgramError(file, st.line, f".PROGRAM {prog.name}()", "target",
-                                         f"{st.keyword} to '{st.target}', which is defined "
-                                         f"nowhere: expected it in {where} or assigned by POINT/"
-                                         "HERE in a program")
-    return AsFile(file, tuple(lines), bom, header, joints, trans, programs, frozenset(runtime),
-                  tuple(sections))
+    def finish(self) -> None:
+        """The checks made at the end of the file.
+
+        Raises:
+            AsProgramError: a section not closed, a file with neither a program nor a point, a
+                motion to a point defined nowhere.
+        """
+        file = self.file
+        if self._kind is not None:
+            raise AsProgramError(file, self._open, self._title, None,
+                                 "section is not closed: expected '.END' before the end of the "
+                                 "file")
+        if not self.programs and not self.joints and not self.trans:
+            raise AsProgramError(file, None, None, None,
+                                 "empty program: expected a '.PROGRAM name()' ... '.END' block "
+                                 "or points in '.JOINTS' / '.TRANS' sections")
+        for prog in self.programs.values():
+            for st in prog.statements:
+                if isinstance(st, Motion) and st.point is not None:
+                    table_ok = st.joint and st.point in self.joints or \
+                        not st.joint and st.point in self.trans
+                    if not table_ok and st.point not in self.runtime:
+                        where = ".JOINTS ('#name j1 .. j6')" if st.joint else \
+                            ".TRANS ('name X Y Z O A T')"
+                        raise AsProgramError(file, st.line, f".PROGRAM {prog.name}()", "target",
+                                             f"{st.keyword} to '{st.target}', which is defined "
+                                             f"nowhere: expected it in {where} or assigned by "
+                                             "POINT/HERE in a program")
+
+    @property
+    def newline(self) -> str:
+        """The file's line ending (see :attr:`AsFile.newline`)."""
+        return newline_of(self.endings)
+
+
+def newline_of(counts: Mapping[str, int]) -> str:
+    """The most common line ending of ``counts`` (``{ending: lines}``): ``"\\r\\n"`` before
+    ``"\\n"`` before ``"\\r"`` on a tie; ``"\\n"`` if none."""
+    best = max(counts.values(), default=0)
+    if best == 0:
+        return "\n"
+    return next(e for e in ("\r\n", "\n", "\r") if counts.get(e, 0) == best)
+
+
+def parse_as(text: str, file: str = "<string>") -> AsFile:
+    """Parse the text of an AS save file (see the module docstring).
+
+    Raises:
+        AsProgramError: a line longer than
+            :data:`~pa10ctl.replacement.program_csv.MAX_LINE_CHARS`, a malformed point line, a
+            duplicate point or program, a motion to a point defined nowhere, a section without
+            ``.END``, an ``.END`` without a section, a file with neither a program nor a point
+            (the first such line of the file).
+    """
+    bom = text.startswith("\ufeff")
+    lines = _split_lines(text[1:] if bom else text)
+    joints: dict[str, JointPoint] = {}
+    trans: dict[str, TransPoint] = {}
+
+    def point(joint: bool, index: int, name: str, line: Line, values: tuple[float, ...],
+              spans: tuple[tuple[int, int], ...]) -> None:
+        if joint:
+            joints[name.lower()] = JointPoint(name, line.number, values, spans)
+        else:
+            trans[name.lower()] = TransPoint(name, line.number, values, spans)
+
+    scanner = _Scanner(file, point)
+    for line in lines:
+        scanner.feed(line)
+    scanner.finish()
+    return AsFile(file, tuple(lines), bom, scanner.header, joints, trans, scanner.programs,
+                  frozenset(scanner.runtime), tuple(scanner.sections))
+
+
+_BLOCK_BYTES = 1 << 20   # bytes read at a time by iter_lines
+
+
+def iter_lines(f: BinaryIO, file: str, max_bytes: int) -> Iterator[Line]:
+    """The lines of an open save file, read in blocks of 1 MiB, exactly as :func:`read_as`
+    splits them (``\\r\\n``, ``\\n`` and ``\\r`` alike; a leading byte-order mark is not part of
+    line 1: see :func:`has_bom`), decoded as UTF-8 with the bytes that are not kept as they
+    were (:func:`encode` gives them back).
+
+    Raises:
+        AsProgramError: more than ``max_bytes`` bytes, or the file cannot be read (a line is
+            held until its line break, so one longer than the line cap costs memory up to
+            ``max_bytes``; :class:`_Scanner` refuses it).
+    """
+    pending, number, total, first = b"", 0, 0, True
+    while True:
+        try:
+            data = f.read(_BLOCK_BYTES)
+        except OSError as exc:
+            raise AsProgramError(file, None, None, None,
+                                 f"cannot be read ({exc.strerror}); expected a readable file"
+                                 ) from None
+        total += len(data)
+        if total > max_bytes:
+            raise AsProgramError(file, None, None, None,
+                                 f"more than {max_bytes} bytes; expected a regular file of at "
+                                 f"most {max_bytes} bytes")
+        buf = pending + data
+        if first:
+            first = False
+            if buf.startswith(_BOM):
+                buf = buf[len(_BOM):]
+        cut = len(buf)
+        if data:   # a '\r' at the end may be the first half of '\r\n': it waits for more bytes
+            cut = max(buf.rfind(b"\n"), buf.rfind(b"\r", 0, len(buf) - 1)) + 1
+        text = buf[:cut].decode("utf-8", "surrogateescape")
+        pending = buf[cut:]
+        start = 0
+        for m in _BREAK.finditer(text):
+            number += 1
+            yield Line(number, text[start:m.start()], m.group())
+            start = m.end()
+        if start < len(text):
+            number += 1
+            yield Line(number, text[start:], "")
+        if not data:
+            return
+
+
+_BOM = "\ufeff".encode()
+
+
+def has_bom(f: BinaryIO) -> bool:
+    """The file starts with a UTF-8 byte-order mark (read from its start; the position is put
+    back to the start)."""
+    f.seek(0)
+    head = f.read(len(_BOM))
+    f.seek(0)
+    return head == _BOM
 
 
 def read_as(path: str | Path) -> AsFile:
@@ -545,18 +682,49 @@ def format_value(value: float, like: str) -> str:
     return out
 
 
-def _replace_values(line: Line, point: _Point, new: Sequence[float], tol: float) -> str:
-    """The point's line with its first values replaced; tokens whose value did not change (within
-    ``tol``) keep their text, every other character stays."""
-    text = line.text
+def replace_values(text: str, spans: Sequence[tuple[int, int]], old: Sequence[float],
+                   new: Sequence[float], tol: float) -> str:
+    """A point line's ``text`` with its first values replaced: tokens (at ``spans``) whose value
+    did not change from ``old`` (within ``tol`` [deg or mm]) keep their text, every other
+    character stays."""
     pieces, pos = [], 0
-    for (a, b), old, v in zip(point.spans, point.values, new, strict=False):
+    for (a, b), was, v in zip(spans, old, new, strict=False):
         token = text[a:b]
         pieces.append(text[pos:a])
-        pieces.append(token if abs(v - old) <= tol else format_value(v, token))
+        pieces.append(token if abs(v - was) <= tol else format_value(v, token))
         pos = b
     pieces.append(text[pos:])
     return "".join(pieces)
+
+
+def checked_values(what: str, name: str, values: Sequence[float] | Array) -> list[float]:
+    """``values`` as floats; ``what``: ``"joints"`` or ``"trans"``, ``name``: the point's.
+
+    Raises:
+        InputError: a value is not finite (it is never written).
+    """
+    new = [float(v) for v in values]
+    if not all(math.isfinite(v) for v in new):
+        raise InputError(what, f"finite new values for point '{name}'",
+                         ", ".join(f"{v:.6g}" for v in new))
+    return new
+
+
+def header_lines(header: Sequence[str], newline: str) -> str:
+    """The header lines written at the top (``.* pa10ctl`` and the escaped text)."""
+    return "".join(f"{HEADER_MARK} {line_text(h)}".rstrip() + newline for h in header)
+
+
+def is_status_line(line: Line) -> bool:
+    """The line is a status comment an earlier run wrote (dropped when new ones are written)."""
+    return line.text.lstrip().startswith(STATUS_MARK)
+
+
+def status_lines(line: Line, notes: Sequence[str], newline: str) -> str:
+    """The status comments put before ``line``, indented as it is."""
+    indent = line.text[: len(line.text) - len(line.text.lstrip())]
+    return "".join(f"{indent}{STATUS_MARK} {line_text(note)}{line.ending or newline}"
+                   for note in notes)
 
 
 def render(
@@ -589,25 +757,20 @@ def render(
     nl = asfile.newline
     out: list[str] = ["\ufeff"] if asfile.bom else []
     if header is not None:
-        out += [f"{HEADER_MARK} {line_text(h)}".rstrip() + nl for h in header]
+        out.append(header_lines(header, nl))
     by_line: dict[int, str] = {}
     for what, table, changes in (("joints", asfile.joints, joints),
                                  ("trans", asfile.trans, trans)):
         for key, values in (changes or {}).items():
             point = table[key]
-            new = [float(v) for v in values]
-            if not all(math.isfinite(v) for v in new):
-                raise InputError(what, f"finite new values for point '{point.name}'",
-                                 ", ".join(f"{v:.6g}" for v in new))
-            by_line[point.line] = _replace_values(asfile.line(point.line), point, new,
-                                                  tolerance)
+            new = checked_values(what, point.name, values)
+            by_line[point.line] = replace_values(asfile.line(point.line).text, point.spans,
+                                                 point.values, new, tolerance)
     for ln in asfile.lines[asfile.header if header is not None else 0:]:
         if status is not None:
-            if ln.text.lstrip().startswith(STATUS_MARK):
+            if is_status_line(ln):
                 continue
-            for note in status.get(ln.number, ()):
-                indent = ln.text[: len(ln.text) - len(ln.text.lstrip())]
-                out.append(f"{indent}{STATUS_MARK} {line_text(note)}{ln.ending or nl}")
+            if ln.number in status:
+                out.append(status_lines(ln, status[ln.number], nl))
         out.append(by_line.get(ln.number, ln.text) + ln.ending)
     return "".join(out)
-
