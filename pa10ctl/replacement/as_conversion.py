@@ -27,8 +27,8 @@ from __future__ import annotations
 import datetime as _dt
 import math
 import re
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Literal
 
@@ -38,7 +38,14 @@ from pa10ctl.errors import InputError
 from pa10ctl.model import as_robot
 from pa10ctl.poses import matrix_to_pose, pose_to_matrix
 from pa10ctl.replacement import segments as seg
-from pa10ctl.replacement.as_program import MAX_POSITION_MM, AsFile, Motion, read_as, render
+from pa10ctl.replacement.as_program import (
+    MAX_POSITION_MM,
+    AsFile,
+    AsProgram,
+    Motion,
+    read_as,
+    render,
+)
 from pa10ctl.replacement.conversion import (
     Conversion,
     Mode,
@@ -141,15 +148,15 @@ def _oat_values(T: Array) -> Array:
 _TRANS_LITERAL = re.compile(r"^TRANS\s*\(([^)]*)\)$", re.IGNORECASE)
 
 
-def _frame_value(argument: str, asfile: AsFile) -> Array | None:
+def _frame_value(argument: str, trans: Mapping[str, Array]) -> Array | None:
     """The pose a TOOL/BASE argument names [m]: NULL, a transformation point or a ``TRANS(x, y,
     z, o, a, t)`` literal; ``None`` when it cannot be known from the file."""
     arg = argument.split(",")[0].strip() if not argument.upper().startswith("TRANS") else \
         argument.strip()
     if arg.upper() == "NULL":
         return np.eye(4)
-    if arg.lower() in asfile.trans:
-        return _oat_matrix(asfile.trans[arg.lower()].xyzoat)
+    if arg.lower() in trans:
+        return _oat_matrix(trans[arg.lower()])
     m = _TRANS_LITERAL.match(arg)
     if m:
         try:
@@ -193,30 +200,75 @@ def _nearest(q: Array, valid: Array, labels: Sequence[str], ref: Array | None,
     return np.full(q.shape[-1], np.nan)
 
 
-def _check_segments(asfile: AsFile, ka: seg.Kinematics, kb: seg.Kinematics,
-                    joint_old: dict[str, Array], joint_new: dict[str, Array],
-                    B: Array, tool: Array, samples: int, tolerance: float,
-                    max_step: float, sigma_tol: float) -> list[SegmentCheck]:
+#: JMOVE segments checked together (one batch of
+#: :func:`~pa10ctl.replacement.segments.joint_path_deviations` per tool).
+SEGMENT_BATCH = 20_000
+
+
+def iter_segments(programs: Iterable[AsProgram], trans: Mapping[str, Array],
+                  ka: seg.Kinematics, kb: seg.Kinematics,
+                  joint_old: Mapping[str, Array], joint_new: Mapping[str, Array],
+                  B: Array, tool: Array, samples: int, tolerance: float,
+                  max_step: float, sigma_tol: float, batch: int = SEGMENT_BATCH,
+                  ) -> Iterator[SegmentCheck]:
+    """Check every motion of ``programs`` (see the module docstring), yielding the checks in
+    text order; the JMOVEs are checked ``batch`` at a time, so at most ``batch`` checks are
+    held.
+
+    Args:
+        programs: the programs in file order; trans: ``X Y Z O A T`` [mm, deg] of each
+            transformation point by lower-case name.
+        ka, kb: the old and the new robot's kinematics.
+        joint_old, joint_new: both robots' joint values [rad] of each joint point by
+            lower-case name (NaN: out of reach for the new robot).
+        B: the new robot's base in the old one's frame (4x4 [m]); tool: the default tool [m].
+        samples, tolerance, max_step, sigma_tol: see :func:`convert_as`.
+        batch: JMOVE segments checked at once.
+    """
     out: list[SegmentCheck | None] = []
     jmoves: dict[bytes, list[tuple[int, str, Motion, str, Array, Array, Array]]] = {}
     Binv = np.linalg.inv(B)
     rb = kb.robot
-    for prog in asfile.programs.values():
+
+    def flush() -> Iterator[SegmentCheck]:
+        for group in jmoves.values():
+            tl = group[0][6]
+            results = seg.joint_path_deviations(
+                ka.tcp(tl), np.array([g[4][0] for g in group]),
+                np.array([g[4][1] for g in group]), kb.tcp(tl, B),
+                np.array([g[5][0] for g in group]), np.array([g[5][1] for g in group]),
+                samples, tolerance)
+            for (k, name, st, start, q_old, q_new, _), res in zip(group, results, strict=True):
+                reason = None if res.ok else (
+                    f"TCP paths differ by {res.max_distance * 1000:.4g} mm (> "
+                    f"{tolerance * 1000:.4g} mm) at s = {res.s_max:.2f}")
+                out[k] = SegmentCheck(name, st.line, st.keyword, start, st.target,
+                                      "ok" if res.ok else "failed", reason, joint=res,
+                                      q_old=q_old, q_new=q_new, tool=tl)
+        jmoves.clear()
+        for c in out:
+            assert c is not None
+            yield c
+        out.clear()
+
+    for prog in programs:
         T_tool: Array | None = tool
         T_base: Array | None = np.eye(4)
         prev: _Where | None = None
         lost: tuple[str, str] | None = None     # (previous target, why) when it was not known
         for st in prog.statements:
             if st.keyword == "TOOL":
-                T_tool = _frame_value(st.argument, asfile)
+                T_tool = _frame_value(st.argument, trans)
                 continue
             if st.keyword == "BASE":
-                T_base = _frame_value(st.argument, asfile)
+                T_base = _frame_value(st.argument, trans)
                 continue
             if not isinstance(st, Motion):
                 continue
+            if len(out) >= batch:
+                yield from flush()
             start = prev.name if prev is not None else (lost[0] if lost else "?")
-            here = _resolve(st, asfile, ka, kb, joint_old, joint_new, B, T_tool, T_base, prev)
+            here = _resolve(st, trans, ka, kb, joint_old, joint_new, B, T_tool, T_base, prev)
             if isinstance(here, str):
                 out.append(SegmentCheck(prog.name, st.line, st.keyword, start, st.target,
                                         "not checked", here))
@@ -247,7 +299,7 @@ def _check_segments(asfile: AsFile, ka: seg.Kinematics, kb: seg.Kinematics,
                 if st.joint:
                     T1 = kb.fk(here.q_new[None, :], tl)[0]
                 else:
-                    T1 = Binv @ T_base @ _oat_matrix(asfile.trans[str(st.point)].xyzoat)
+                    T1 = Binv @ T_base @ _oat_matrix(trans[str(st.point)])
                 lin = seg.linear_path_check(
                     kb.inverse(tl), kb.sigma, T0, T1, prev.q_new,
                     rb.lower, rb.upper, tuple(rb.joint_names), samples, max_step, sigma_tol)
@@ -258,24 +310,11 @@ def _check_segments(asfile: AsFile, ka: seg.Kinematics, kb: seg.Kinematics,
                 if np.isfinite(lin.q[-1]).all() and not st.joint:
                     here.q_new = lin.q[-1]
             prev = here
-    for group in jmoves.values():
-        tl = group[0][6]
-        results = seg.joint_path_deviations(
-            ka.tcp(tl), np.array([g[4][0] for g in group]), np.array([g[4][1] for g in group]),
-            kb.tcp(tl, B), np.array([g[5][0] for g in group]), np.array([g[5][1] for g in group]),
-            samples, tolerance)
-        for (k, name, st, start, q_old, q_new, _), res in zip(group, results, strict=True):
-            reason = None if res.ok else (
-                f"TCP paths differ by {res.max_distance * 1000:.4g} mm (> "
-                f"{tolerance * 1000:.4g} mm) at s = {res.s_max:.2f}")
-            out[k] = SegmentCheck(name, st.line, st.keyword, start, st.target,
-                                  "ok" if res.ok else "failed", reason, joint=res, q_old=q_old,
-                                  q_new=q_new, tool=tl)
-    return [c for c in out if c is not None]
+    yield from flush()
 
 
-def _resolve(st: Motion, asfile: AsFile, ka: seg.Kinematics, kb: seg.Kinematics,
-             joint_old: dict[str, Array], joint_new: dict[str, Array], B: Array,
+def _resolve(st: Motion, trans: Mapping[str, Array], ka: seg.Kinematics, kb: seg.Kinematics,
+             joint_old: Mapping[str, Array], joint_new: Mapping[str, Array], B: Array,
              T_tool: Array | None, T_base: Array | None, prev: _Where | None) -> _Where | str:
     """Both robots' joint values at a motion's target, or why they are not known."""
     if st.point is None:
@@ -284,11 +323,11 @@ def _resolve(st: Motion, asfile: AsFile, ka: seg.Kinematics, kb: seg.Kinematics,
         if st.point not in joint_old:
             return f"target '{st.target}' is assigned when the program runs"
         return _Where(joint_old[st.point], joint_new[st.point], st.target)
-    if st.point not in asfile.trans:
+    if st.point not in trans:
         return f"target '{st.target}' is assigned when the program runs"
     if T_tool is None or T_base is None:
         return "TOOL or BASE is set to a pose not known from the file"
-    P = T_base @ _oat_matrix(asfile.trans[st.point].xyzoat)
+    P = T_base @ _oat_matrix(trans[st.point])
     qa, va, la = ka.ik(P[None], T_tool, (prev.q_old if prev else np.zeros(6))[None])
     q_old = _nearest(qa[0], va[0], la, prev.q_old if prev else None,
                      getattr(ka.closed, "default_arm", None), ka.robot.lower, ka.robot.upper)
@@ -335,19 +374,9 @@ def convert_as(
         InputError: a robot that is not 6-axis, a bad transform or mode (from ``convert``).
         AsProgramError: ``asfile`` is a path to a malformed file.
     """
-    for name, value, unit in (("tolerance", tolerance, "m"), ("max_step", max_step, "rad"),
-                              ("sigma_tol", sigma_tol, "")):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value) or value <= 0:
-            raise InputError(name, f"a finite number > 0{' ' + unit if unit else ''}",
-                             f"{value:g}" if isinstance(value, float) else repr(value))
-    seg.sample_grid(samples)
+    check_settings(samples, tolerance, max_step, sigma_tol)
     af = asfile if isinstance(asfile, AsFile) else read_as(asfile)
-    ra, rb = as_robot(source), as_robot(target)
-    for r in (ra, rb):
-        if r.nq != 6:
-            raise InputError("robot", "a 6-axis robot (AS joint points have j1..j6)",
-                             f"{r.name} with {r.nq} joints")
+    ra, rb = six_axis(source, target)
     B = _transform(base_offset, "base_offset")
     T_tool = _transform(tool, "tool")
     # transformation points first: a base offset that moves them out of range is refused
@@ -356,15 +385,7 @@ def convert_as(
     if B is not None:
         Binv = np.linalg.inv(B)
         for n, p in af.trans.items():
-            with np.errstate(over="ignore", invalid="ignore"):
-                moved = _oat_values(Binv @ _oat_matrix(p.xyzoat))
-            if not (np.all(np.isfinite(moved)) and np.all(np.abs(moved[:3]) <= MAX_POSITION_MM)):
-                raise InputError("base_offset", "a base offset that moves every "
-                                 "transformation point to finite X Y Z within "
-                                 f"+-{MAX_POSITION_MM:g} mm",
-                                 f"point '{p.name}' moved to "
-                                 + " ".join(f"{v:.6g}" for v in moved))
-            new_trans[n] = moved
+            new_trans[n] = moved_trans(Binv, p.name, p.xyzoat)
     names = tuple(af.joints)
     conv: Conversion | None = None
     joint_old: dict[str, Array] = {}
@@ -382,62 +403,157 @@ def convert_as(
                 new_deg[n] = conv.q_target[i] / DEG
     ka, kb = seg.robot_kinematics(ra), seg.robot_kinematics(rb)
     tool_default = T_tool if T_tool is not None else _own_tool(ra)
-    checks = _check_segments(af, ka, kb, joint_old, joint_new,
-                             B if B is not None else np.eye(4), tool_default, samples, tolerance,
-                             max_step, sigma_tol)
-    header = _header(af, conv, names, new_trans, checks, ra.name, rb.name, mode, samples,
-                     tolerance, when)
-    # Status lines mark what the replacement breaks: with the same robot, failures (a program
-    # that already misbehaves) are listed in the header only, and the file comes back byte for
-    # byte below it.
-    status: dict[int, list[str]] = {}
+    trans_values = {n: p.xyzoat for n, p in af.trans.items()}
+    checks = list(iter_segments(af.programs.values(), trans_values, ka, kb, joint_old,
+                                joint_new, B if B is not None else np.eye(4), tool_default,
+                                samples, tolerance, max_step, sigma_tol))
+    flagged = [] if conv is None else [
+        (af.joints[names[i]].name, conv.status[i], bool(conv.reachable[i]))
+        for i in np.flatnonzero(~conv.ok).tolist()]
+    counts = SegmentCounts()
     for c in checks:
-        if c.status == "failed" and ra.name != rb.name:
-            status.setdefault(c.line, []).append(f"{c.kind} {c.start} -> {c.end}: {c.reason}")
+        counts.add(c, ra.name != rb.name)
+    header = header_text(af.file, conv.frame if conv is not None else "-", len(names), flagged,
+                         len(af.trans), bool(new_trans), sets_base(af.programs.values()),
+                         counts, ra.name, rb.name, mode, samples, tolerance, when)
+    status = counts.status
     text = render(af, joints=new_deg, trans=new_trans, header=header, status=status)
     return AsConversion(af, conv, names, new_deg, new_trans, tuple(checks), tuple(header), text,
                         ra.name, rb.name, mode)
 
 
-def _header(af: AsFile, conv: Conversion | None, names: tuple[str, ...],
-            new_trans: dict[str, Array], checks: list[SegmentCheck], src: str, dst: str,
-            mode: str, samples: int, tolerance: float, when: _dt.datetime | None) -> list[str]:
+def check_settings(samples: int, tolerance: float, max_step: float, sigma_tol: float) -> None:
+    """The segment check settings of :func:`convert_as`, checked before any work.
+
+    Raises:
+        InputError: a setting that is not a finite number > 0, or a bad ``samples``.
+    """
+    for name, value, unit in (("tolerance", tolerance, "m"), ("max_step", max_step, "rad"),
+                              ("sigma_tol", sigma_tol, "")):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value) or value <= 0:
+            raise InputError(name, f"a finite number > 0{' ' + unit if unit else ''}",
+                             f"{value:g}" if isinstance(value, float) else repr(value))
+    seg.sample_grid(samples)
+
+
+def six_axis(source: Any, target: Any) -> tuple[Any, Any]:
+    """The old and the new robot (:func:`pa10ctl.model.as_robot`).
+
+    Raises:
+        InputError: a robot that is not 6-axis.
+    """
+    ra, rb = as_robot(source), as_robot(target)
+    for r in (ra, rb):
+        if r.nq != 6:
+            raise InputError("robot", "a 6-axis robot (AS joint points have j1..j6)",
+                             f"{r.name} with {r.nq} joints")
+    return ra, rb
+
+
+def moved_trans(Binv: np.ndarray, name: str, xyzoat: Array) -> Array:
+    """A transformation point moved by the inverse base offset ``Binv`` (4x4 [m]):
+    ``X Y Z O A T`` [mm, deg].
+
+    Raises:
+        InputError: the moved point is not finite or beyond +-:data:`MAX_POSITION_MM`.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        moved = _oat_values(Binv @ _oat_matrix(xyzoat))
+    if not (np.all(np.isfinite(moved)) and np.all(np.abs(moved[:3]) <= MAX_POSITION_MM)):
+        raise InputError("base_offset", "a base offset that moves every "
+                         "transformation point to finite X Y Z within "
+                         f"+-{MAX_POSITION_MM:g} mm",
+                         f"point '{name}' moved to " + " ".join(f"{v:.6g}" for v in moved))
+    return moved
+
+
+def sets_base(programs: Iterable[AsProgram]) -> bool:
+    """A program sets a BASE other than NULL."""
+    return any(s.keyword == "BASE" and s.argument.strip().upper() != "NULL"
+               for p in programs for s in p.statements)
+
+
+class SegmentCounts:
+    """The figures of the segment checks the header gives, gathered check by check: the
+    counts, the failed checks without their sampled paths (one per failed segment) and the
+    status comments by line."""
+
+    def __init__(self) -> None:
+        self.ok = 0
+        self.not_checked = 0
+        self.failed: list[SegmentCheck] = []
+        self.status: dict[int, list[str]] = {}
+
+    def add(self, check: SegmentCheck, comment: bool) -> None:
+        """Count ``check``; with ``comment`` a failed one gets a status line before its motion.
+        Status lines mark what the replacement breaks: with the same robot, failures (a
+        program that already misbehaves) are listed in the header only, and the file comes
+        back byte for byte below it."""
+        if check.status == "ok":
+            self.ok += 1
+        elif check.status == "failed":
+            self.failed.append(replace(check, joint=None, linear=None, q_old=None, q_new=None,
+                                       tool=None))
+            if comment:
+                self.status.setdefault(check.line, []).append(
+                    f"{check.kind} {check.start} -> {check.end}: {check.reason}")
+        else:
+            self.not_checked += 1
+
+
+def header_text(file: str, frame: str, n_points: int, flagged: Sequence[tuple[str, str, bool]],
+                n_trans: int, moved: bool, base_set: bool, counts: SegmentCounts, src: str,
+                dst: str, mode: str, samples: int, tolerance: float,
+                when: _dt.datetime | None) -> list[str]:
+    """The header lines (escaped by :func:`pa10ctl.support.text.line_text`).
+
+    Args:
+        file: the input's path; frame: the matched frame (``"-"`` without joint points).
+        n_points: joint points converted; flagged: ``(name, status, reachable)`` of each
+            flagged one.
+        n_trans: transformation points; moved: they were moved by a base offset; base_set: a
+            program sets a BASE other than NULL.
+        counts: the segment checks; src, dst, mode: the robots and the mode.
+        samples, tolerance: the segment check settings (tolerance [m]); when: the time (UTC).
+    """
     stamp = (when or _dt.datetime.now(_dt.timezone.utc)).strftime("%Y-%m-%dT%H:%M:%SZ")
-    frame = conv.frame if conv is not None else "-"
     lines = [f"replace: {src} -> {dst}, mode {mode} (matched frame {frame}), {stamp}",
-             f"from: {Path(af.file).name}"]
-    flagged = [] if conv is None else np.flatnonzero(~conv.ok).tolist()
-    reachable = None if conv is None else conv.reachable
-    lines.append(f"joint points: {len(names)} converted, {len(flagged)} flagged; "
-                 f"transformation points: {len(af.trans)} "
-                 + ("moved by the base offset (as for BASE NULL)" if new_trans else "kept"))
-    if new_trans and any(s.keyword == "BASE" and s.argument.strip().upper() != "NULL"
-                         for p in af.programs.values() for s in p.statements):
+             f"from: {Path(file).name}"]
+    lines.append(f"joint points: {n_points} converted, {len(flagged)} flagged; "
+                 f"transformation points: {n_trans} "
+                 + ("moved by the base offset (as for BASE NULL)" if moved else "kept"))
+    if moved and base_set:
         lines.append("note: a program sets BASE; the moved points assume BASE NULL")
-    for i in flagged:
-        assert conv is not None and reachable is not None
-        kept = "; old values kept" if not reachable[i] else ""
-        lines.append(f"  #{af.joints[names[i]].name}: {conv.status[i]}{kept}")
-    failed = [c for c in checks if c.status == "failed"]
-    n_ok = sum(c.status == "ok" for c in checks)
-    lines.append(f"segments: {n_ok + len(failed)} checked ({samples} samples each, JMOVE "
+    for name, status, reachable in flagged:
+        kept = "; old values kept" if not reachable else ""
+        lines.append(f"  #{name}: {status}{kept}")
+    failed = counts.failed
+    lines.append(f"segments: {counts.ok + len(failed)} checked ({samples} samples each, JMOVE "
                  f"tolerance {tolerance * 1000:.4g} mm), {len(failed)} failed, "
-                 f"{len(checks) - n_ok - len(failed)} not checked")
+                 f"{counts.not_checked} not checked")
     lines += [f"  {c.label}: {c.reason}" for c in failed]
     return [line_text(ln) for ln in lines]   # names from the file and the descriptions
+
+
+SEGMENT_TABLE_HEAD = ("| program | line | motion | status | max TCP distance [mm] | "
+                      "min sigma | worst margin [deg] | note |\n"
+                      "|---|---|---|---|---|---|---|---|\n")
+"""The heading of :func:`segment_table`."""
+
+
+def segment_row(c: SegmentCheck) -> str:
+    """One line of :func:`segment_table` (with its line break)."""
+    dist = f"{c.joint.max_distance * 1000:.4g} (s = {c.joint.s_max:.2f})" if c.joint else "-"
+    sig = f"{c.linear.sigma_min:.4g}" if c.linear else "-"
+    mar = (f"{c.linear.worst_margin / DEG:.4g} ({c.linear.worst_joint})" if c.linear
+           else "-")
+    return (f"| {markdown_text(c.program)} | {c.line} | "
+            f"{markdown_text(f'{c.kind} {c.start} -> {c.end}')} | {c.status} | "
+            f"{dist} | {sig} | {markdown_text(mar)} | {markdown_text(c.reason or '')} |\n")
 
 
 def segment_table(checks: Sequence[SegmentCheck]) -> str:
     """The Markdown table of the segment checks (JMOVE: max TCP distance; LMOVE: min sigma and
     worst joint-limit margin)."""
-    rows = ["| program | line | motion | status | max TCP distance [mm] | min sigma | "
-            "worst margin [deg] | note |", "|---|---|---|---|---|---|---|---|"]
-    for c in checks:
-        dist = f"{c.joint.max_distance * 1000:.4g} (s = {c.joint.s_max:.2f})" if c.joint else "-"
-        sig = f"{c.linear.sigma_min:.4g}" if c.linear else "-"
-        mar = (f"{c.linear.worst_margin / DEG:.4g} ({c.linear.worst_joint})" if c.linear
-               else "-")
-        rows.append(f"| {markdown_text(c.program)} | {c.line} | "
-                    f"{markdown_text(f'{c.kind} {c.start} -> {c.end}')} | {c.status} | "
-                    f"{dist} | {sig} | {markdown_text(mar)} | {markdown_text(c.reason or '')} |")
-    return "\n".join(rows) + "\n"
+    return SEGMENT_TABLE_HEAD + "".join(segment_row(c) for c in checks)
