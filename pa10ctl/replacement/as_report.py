@@ -3,6 +3,7 @@ table, a plot of the worst segments) and the file pipeline ``AS in -> AS (+ repo
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ from pa10ctl.replacement.as_conversion import (
 )
 from pa10ctl.replacement.as_program import HEADER_MARK, encode, read_as
 from pa10ctl.replacement.conversion import Mode
-from pa10ctl.replacement.report import deviation_report
+from pa10ctl.replacement.report import ConversionStats, report_rows
 from pa10ctl.support.arrays import Array
 from pa10ctl.support.files import check_outputs, write_output, write_outputs
 from pa10ctl.support.text import line_text, markdown_code, markdown_text, plot_text
@@ -33,43 +34,98 @@ __all__ = ["AsReplacement", "as_report", "segments_figure", "write_as_report", "
 WORST = 3
 
 
-def _worst(checks: tuple[SegmentCheck, ...]) -> tuple[list[SegmentCheck], list[SegmentCheck]]:
-    joint = sorted((c for c in checks if c.joint is not None),
-                   key=lambda c: -c.joint.max_distance if c.joint else 0.0)[:WORST]
-    linear = sorted((c for c in checks if c.linear is not None),
-                    key=lambda c: c.linear.sigma_min if c.linear else 0.0)[:WORST]
-    return joint, linear
+def _jmove_key(c: SegmentCheck) -> float:
+    return -c.joint.max_distance if c.joint else 0.0
+
+
+def _lmove_key(c: SegmentCheck) -> float:
+    return c.linear.sigma_min if c.linear else 0.0
+
+
+def _worst(checks: Iterable[SegmentCheck]) -> tuple[list[SegmentCheck], list[SegmentCheck]]:
+    worst = WorstSegments()
+    for c in checks:
+        worst.add(c)
+    return worst.joint, worst.linear
+
+
+class WorstSegments:
+    """The :data:`WORST` JMOVEs (largest TCP distance) and LMOVEs (smallest sigma) the plot
+    draws, kept check by check (the first of equal ones, as a stable sort of all of them)."""
+
+    def __init__(self) -> None:
+        self.joint: list[SegmentCheck] = []
+        self.linear: list[SegmentCheck] = []
+
+    def add(self, c: SegmentCheck) -> None:
+        """Consider ``c`` (checks in text order)."""
+        if c.joint is not None:
+            self.joint = sorted([*self.joint, c], key=_jmove_key)[:WORST]
+        if c.linear is not None:
+            self.linear = sorted([*self.linear, c], key=_lmove_key)[:WORST]
+
+
+def report_top(source: str, target: str, header: Sequence[str]) -> str:
+    """The report's title and the header it quotes."""
+    return "\n".join([f"# AS program conversion {markdown_text(source)} -> "
+                      f"{markdown_text(target)}", "",
+                      markdown_code("\n".join(f"{HEADER_MARK} {line_text(h)}" for h in header)),
+                      "", ""])
+
+
+def points_head(stats: ConversionStats) -> str:
+    """The joint points' section up to its per-point rows
+    (:func:`pa10ctl.replacement.report.report_rows`)."""
+    return stats.report_head("Joint points").replace("# Joint points", "## Joint points", 1)
+
+
+def point_name(index: int, name: str) -> str:
+    """``"3 = #name"``: the step number of a joint point (0-based ``index``) in the report."""
+    return f"{index + 1} = {markdown_text('#' + name)}"
+
+
+#: What the point names follow in the report, and what follows them.
+POINT_NAMES = ("\nSteps are the joint points: ", ".\n\n")
+SEGMENTS_HEAD = "\n".join([
+    "## Segments", "",
+    "JMOVE: largest TCP distance between the two robots along the joint-interpolated "
+    "segment; LMOVE: the new robot on the straight line (smallest singular value of "
+    "its flange Jacobian, worst joint-limit margin). Sampled at evenly spaced "
+    "path parameters s in [0, 1], ends included (see the header).", "", ""])
+"""The segments' section up to its table (:func:`segment_table`)."""
+
+
+def report_end(plot: str | None) -> str:
+    """The end of the report: the plot's link (``plot``: the PNG's file name)."""
+    return "" if plot is None else f"\n\n![worst segments]({plot})\n"
 
 
 def as_report(result: AsConversion, plot: str | None = None) -> str:
     """The report text; ``plot`` is the file name of the worst-segments PNG to link."""
-    lines = [f"# AS program conversion {markdown_text(result.source)} -> "
-             f"{markdown_text(result.target)}", "",
-             markdown_code("\n".join(f"{HEADER_MARK} {line_text(h)}" for h in result.header)),
-             ""]
+    text = report_top(result.source, result.target, result.header)
     if result.points is not None:
-        names = ", ".join(f"{i + 1} = {markdown_text('#' + result.asfile.joints[n].name)}"
+        stats = ConversionStats()
+        stats.add(result.points)
+        names = ", ".join(point_name(i, result.asfile.joints[n].name)
                           for i, n in enumerate(result.point_names))
-        lines += [deviation_report(result.points, "Joint points").replace(
-            "# Joint points", "## Joint points", 1), f"Steps are the joint points: {names}.", ""]
-    lines += ["## Segments", "",
-              "JMOVE: largest TCP distance between the two robots along the joint-interpolated "
-              "segment; LMOVE: the new robot on the straight line (smallest singular value of "
-              "its flange Jacobian, worst joint-limit margin). Sampled at evenly spaced "
-              "path parameters s in [0, 1], ends included (see the header).", "",
-              segment_table(result.segments)]
-    if plot is not None:
-        lines += ["", f"![worst segments]({plot})", ""]
-    return "\n".join(lines)
+        text += (points_head(stats) + report_rows(result.points) + POINT_NAMES[0] + names
+                 + POINT_NAMES[1])
+    return text + SEGMENTS_HEAD + segment_table(result.segments) + report_end(plot)
 
 
 def segments_figure(result: AsConversion):  # type: ignore[no-untyped-def]
     """Left: TCP distance along the worst JMOVE segments; right: sigma_min and the worst
     joint-limit margin along the worst LMOVE segments."""
+    joint, linear = _worst(result.segments)
+    return worst_figure(joint, linear, result.target)
+
+
+def worst_figure(joint: Sequence[SegmentCheck], linear: Sequence[SegmentCheck],
+                 target: str):  # type: ignore[no-untyped-def]
+    """:func:`segments_figure` of the worst segments (:class:`WorstSegments`) on ``target``."""
     from pa10ctl.plots import pyplot
 
     plt = pyplot()
-    joint, linear = _worst(result.segments)
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
     for c in joint:
         assert c.joint is not None
@@ -78,10 +134,11 @@ def segments_figure(result: AsConversion):  # type: ignore[no-untyped-def]
         axes[0].axhline(joint[0].joint.tolerance * 1000.0 if joint[0].joint else 0.0,
                         color="k", ls=":", lw=0.8, label="tolerance")
     axes[0].set(xlabel="s [-]", ylabel="TCP distance [mm]", title="worst JMOVE segments")
+    rb = as_robot(target)
     for c in linear:
         assert c.linear is not None
         axes[1].plot(c.linear.s, c.linear.sigma, label=plot_text(c.label))
-        lo, up = result_limits(result)
+        lo, up = rb.lower, rb.upper
         m = np.min(np.minimum(c.linear.q - lo, up - c.linear.q), axis=1)
         axes[2].plot(c.linear.s, np.degrees(m), label=plot_text(c.label))
     axes[1].set(xlabel="s [-]", ylabel="sigma_min [-]", title="worst LMOVE segments")
