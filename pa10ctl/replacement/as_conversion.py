@@ -202,7 +202,7 @@ def _nearest(q: Array, valid: Array, labels: Sequence[str], ref: Array | None,
 
 #: JMOVE segments checked together (one batch of
 #: :func:`~pa10ctl.replacement.segments.joint_path_deviations` per tool).
-SEGMENT_BATCH = 20_000
+SEGMENT_BATCH = 5_000
 
 
 def iter_segments(programs: Iterable[AsProgram], trans: Mapping[str, Array],

@@ -278,8 +278,14 @@ def _decimals(token: str) -> int:
     return len(mantissa.split(".")[1]) if "." in mantissa else 0
 
 
-def _parse_point(line: Line, file: str, section: str, joint: bool,
-                 ) -> tuple[str, tuple[float, ...], tuple[tuple[int, int], ...]]:
+def parse_point(line: Line, file: str, section: str, joint: bool,
+                ) -> tuple[str, tuple[float, ...], tuple[tuple[int, int], ...]]:
+    """A point line of a ``.JOINTS`` (``joint``) or ``.TRANS`` section: its name (without
+    ``#``), every value on it [deg or mm, deg] and the ``(start, end)`` of each value's token.
+
+    Raises:
+        AsProgramError: a bad name, a missing or malformed value (see the module docstring).
+    """
     text = line.text
     tokens = [(m.group(), m.start(), m.end()) for m in _VALUE_SPLIT.finditer(text)]
     kind = "joint point" if joint else "transformation point"
@@ -493,7 +499,7 @@ class _Scanner:
             if not s or s.startswith(";"):
                 return
             joint = open_kind == "joints"
-            name, values, spans = _parse_point(line, file, self._title, joint)
+            name, values, spans = parse_point(line, file, self._title, joint)
             keys, lines = (self.joints, self.joint_lines) if joint else \
                 (self.trans, self.trans_lines)
             key = name.lower()

@@ -1,0 +1,379 @@
+"""A Kawasaki AS save file converted in bounded memory: the files of
+:func:`~pa10ctl.replacement.as_report.replace_as`, byte for byte, for a program of any length
+(up to the 64 MiB input cap: about 10^6 joint points).
+
+:func:`stream_as` reads the file twice, through :func:`pa10ctl.support.files.open_input` and
+the reader's own rules (:class:`~pa10ctl.replacement.as_program._Scanner`, the code
+:func:`~pa10ctl.replacement.as_program.parse_as` runs, line by line):
+
+1. pass 1 reads it line by line, converting the joint points ``chunk_points`` at a time
+   (:func:`~pa10ctl.replacement.conversion.convert`) and keeping per point only its name (for
+   duplicates and motion targets), its line number, both robots' joint values and whether the
+   new robot reaches it; the report's per-point rows go to an anonymous temporary file, its
+   figures into :class:`~pa10ctl.replacement.report.ConversionStats`;
+2. the segments are checked in batches
+   (:func:`~pa10ctl.replacement.as_conversion.iter_segments`), keeping their counts, the failed
+   ones (without their sampled paths) and the worst ones the plot draws; their table rows go to
+   another temporary file;
+3. pass 2 reads the file again and writes the converted program: the header, the status
+   comments, the point lines with their new values and every other line byte for byte.
+
+Every output goes through :func:`pa10ctl.support.files.staged_outputs`: the program, the report
+and its plot appear complete, or not at all (a malformed line anywhere, an error or SIGTERM
+leaves every output as it was).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any, BinaryIO
+
+import numpy as np
+
+from pa10ctl.errors import AsProgramError, InputError, InputFileError
+from pa10ctl.replacement import segments as seg
+from pa10ctl.replacement.as_conversion import (
+    DEG,
+    SEGMENT_BATCH,
+    SEGMENT_TABLE_HEAD,
+    SegmentCheck,
+    SegmentCounts,
+    check_settings,
+    header_text,
+    iter_segments,
+    moved_trans,
+    segment_row,
+    sets_base,
+    six_axis,
+)
+from pa10ctl.replacement.as_program import (
+    Line,
+    _Scanner,
+    checked_values,
+    encode,
+    header_lines,
+    is_status_line,
+    iter_lines,
+    parse_point,
+    replace_values,
+    status_lines,
+)
+from pa10ctl.replacement.as_report import (
+    POINT_NAMES,
+    SEGMENTS_HEAD,
+    WorstSegments,
+    _report_paths,
+    point_name,
+    points_head,
+    report_end,
+    report_top,
+    worst_figure,
+)
+from pa10ctl.replacement.conversion import Conversion, Mode, _own_tool, _transform, convert
+from pa10ctl.replacement.program_csv import Program
+from pa10ctl.replacement.report import ConversionStats, report_rows
+from pa10ctl.support.arrays import Array
+from pa10ctl.support.files import DEFAULT_MAX_INPUT_BYTES, open_input, staged_outputs
+
+__all__ = ["StreamedAsReplacement", "stream_as"]
+
+_TOLERANCE = 1e-9   # a value that changed by at most this keeps its text (as render's default)
+_WRITE_LINES = 10_000  # output lines joined per write
+
+
+@dataclass(frozen=True)
+class StreamedAsReplacement:
+    """What :func:`stream_as` did.
+
+    Attributes:
+        header: the header lines written (escaped, safe to print).
+        failed: the failed segments (without their sampled paths).
+        written: every file written, in order (report plot, report, program).
+        points: joint points converted; segments: motions checked or listed.
+        chunks: chunks of joint points converted.
+    """
+
+    header: tuple[str, ...]
+    failed: tuple[SegmentCheck, ...]
+    written: tuple[Path, ...]
+    points: int
+    segments: int
+    chunks: int
+
+
+class _Rows(Mapping[str, Array]):
+    """Rows of an array by lower-case point name (no per-point objects)."""
+
+    def __init__(self, keys: Mapping[str, int], values: Array) -> None:
+        self._keys, self._values = keys, values
+
+    def __getitem__(self, key: str) -> Array:
+        return np.asarray(self._values[self._keys[key]])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._keys)
+
+    def __len__(self) -> int:
+        return len(self._keys)
+
+
+def _open(path: str | Path) -> BinaryIO:
+    try:
+        return open_input(path, "program")
+    except InputFileError as exc:
+        raise AsProgramError(str(path), None, None, None,
+                             f"{exc.reason}; expected {exc.expected}") from None
+
+
+class _Joints:
+    """Pass 1's joint points: converted ``chunk`` at a time, kept as compact arrays."""
+
+    def __init__(self, ra: Any, rb: Any, mode: Mode, chunk: int, names: IO[bytes] | None,
+                 table: IO[bytes] | None, progress: Callable[[int], None] | None,
+                 **options: Any) -> None:
+        self.ra, self.rb, self.mode, self.chunk, self.options = ra, rb, mode, chunk, options
+        self.progress = progress
+        self.names, self.table = names, table
+        self.pending: list[tuple[float, ...]] = []
+        self.pending_names: list[str] = []
+        self.q_old: list[Array] = []
+        self.q_new: list[Array] = []
+        self.reach: list[Array] = []
+        self.flagged: list[tuple[str, str, bool]] = []
+        self.stats = ConversionStats()
+        self.frame = "-"
+        self.count = 0
+        self.chunks = 0
+
+    def add(self, index: int, name: str, values: tuple[float, ...]) -> None:
+        self.pending.append(values[:6])
+        self.pending_names.append(name)
+        if self.names is not None:
+            self.names.write(((", " if index else "") + point_name(index, name)).encode())
+        if len(self.pending) >= self.chunk:
+            self.flush()
+
+    def flush(self) -> None:
+        if not self.pending:
+            return
+        q = np.array(self.pending) * DEG
+        steps = np.arange(self.count + 1, self.count + len(q) + 1)
+        conv: Conversion = convert(Program(steps, q), self.ra, self.rb, self.mode,
+                                   **self.options)
+        reachable = conv.reachable
+        self.flagged += [(self.pending_names[i], conv.status[i], bool(reachable[i]))
+                         for i in np.flatnonzero(~conv.ok).tolist()]
+        self.stats.add(conv)
+        if self.table is not None:
+            self.table.write(report_rows(conv).encode("utf-8"))
+        self.q_old.append(q)
+        self.q_new.append(conv.q_target)
+        self.reach.append(reachable)
+        self.frame = conv.frame
+        self.count += len(q)
+        self.chunks += 1
+        self.pending, self.pending_names = [], []
+        if self.progress is not None:
+            self.progress(self.count)
+
+    def arrays(self) -> tuple[Array, Array, Array]:
+        """Both robots' joint values [rad] and the new robot's reach, every point."""
+        if not self.q_old:
+            return np.empty((0, 6)), np.empty((0, 6)), np.empty(0, bool)
+        out = tuple(np.concatenate(parts) for parts in (self.q_old, self.q_new, self.reach))
+        self.q_old, self.q_new, self.reach = [], [], []
+        return out[0], out[1], out[2]
+
+
+def stream_as(
+    program_path: str | Path,
+    output_path: str | Path,
+    source: Any = "ux150",
+    target: Any = "bx100l",
+    mode: Mode = "thesis",
+    report_path: str | Path | None = None,
+    plot: bool = True,
+    *,
+    chunk_points: int = 10_000,
+    segment_batch: int = SEGMENT_BATCH,
+    branch: str | None = None,
+    base_offset: Array | Sequence[float] | None = None,
+    tool: Array | Sequence[float] | None = None,
+    check_limits: bool = True,
+    samples: int = seg.SAMPLES,
+    tolerance: float = seg.TOLERANCE,
+    max_step: float = seg.MAX_STEP,
+    sigma_tol: float = seg.SIGMA_TOL,
+    when: _dt.datetime | None = None,
+    max_bytes: int = DEFAULT_MAX_INPUT_BYTES,
+    progress: Callable[[int], None] | None = None,
+) -> StreamedAsReplacement:
+    """:func:`~pa10ctl.replacement.as_report.replace_as` (without the page) in bounded memory:
+    the same program and report, byte for byte (see the module docstring).
+
+    Held in memory, per joint point: its name in a dictionary (about 100-150 bytes), its line
+    number (8 bytes), both robots' joint values (96 bytes) and its reach (1 byte), so about
+    250 bytes (about 250 MB for 10^6 points), plus one line per flagged point; one chunk of
+    ``chunk_points`` points and its conversion; the programs' statements (about 200 bytes per
+    instruction); one batch of ``segment_batch`` segment checks with their sampled paths; one
+    line per failed segment. The report's per-point and per-segment rows wait in anonymous
+    temporary files.
+
+    Args:
+        program_path, output_path, source, target, mode, report_path, plot: as for
+            :func:`~pa10ctl.replacement.as_report.replace_as`.
+        chunk_points: joint points converted at a time.
+        segment_batch: segments checked at a time.
+        branch, base_offset, tool, check_limits, samples, tolerance, max_step, sigma_tol, when:
+            as for :func:`~pa10ctl.replacement.as_conversion.convert_as`.
+        max_bytes: the input's size cap [bytes].
+        progress: called with the number of joint points converted so far after each chunk.
+
+    Raises:
+        InputError: an output that is not an ``.as`` file, a bad output path, a bad setting.
+        OutputIsInput: an output path names the program (or another input).
+        AsProgramError: the program is malformed, naming its line, or changed between the
+            two passes (nothing is written).
+    """
+    for name, value in (("chunk_points", chunk_points), ("segment_batch", segment_batch)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise InputError(name, "a positive integer", repr(value))
+    out = Path(output_path)
+    if out.suffix.lower() != ".as":
+        raise InputError("-o", "an .as output for an .as program (the format follows the "
+                         "extension)", str(out))
+    report = None if report_path is None else Path(report_path)
+    paths = [*([] if report is None else _report_paths(report, plot)), out]
+    names = [*(["report"] * (len(paths) - 1)), "output"]
+    inputs = {"program": program_path}
+    check_settings(samples, tolerance, max_step, sigma_tol)
+    ra, rb = six_axis(source, target)
+    B = _transform(base_offset, "base_offset")
+    T_tool = _transform(tool, "tool")
+    file = str(Path(program_path))
+    with staged_outputs(paths, names, inputs=inputs) as streams, \
+            tempfile.TemporaryFile() as point_rows, tempfile.TemporaryFile() as point_names, \
+            tempfile.TemporaryFile() as segment_rows:
+        joints = _Joints(ra, rb, mode, chunk_points, point_names if report else None,
+                         point_rows if report else None, branch=branch, base_offset=B,
+                         tool=T_tool, check_limits=check_limits, progress=progress)
+        trans_values: list[tuple[float, ...]] = []
+        trans_names: list[str] = []
+
+        def point(joint: bool, index: int, name: str, line: Line, values: tuple[float, ...],
+                  spans: tuple[tuple[int, int], ...]) -> None:
+            if joint:
+                joints.add(index, name, values)
+            else:
+                trans_values.append(values[:6])
+                trans_names.append(name)
+
+        # pass 1: read, check, convert the joint points
+        scanner = _Scanner(file, point)
+        with _open(program_path) as f:
+            first = os.fstat(f.fileno())
+            bom = f.read(3) == "\ufeff".encode()
+            f.seek(0)
+            for line in iter_lines(f, file, max_bytes):
+                scanner.feed(line)
+        scanner.finish()
+        joints.flush()
+        q_old, q_new, reachable = joints.arrays()
+        trans = np.array(trans_values, float).reshape(-1, 6)
+        new_trans: list[Array] | None = None
+        if B is not None:
+            Binv = np.linalg.inv(B)
+            new_trans = [moved_trans(Binv, n, v) for n, v in zip(trans_names, trans, strict=True)]
+        trans_values.clear()
+
+        # the segments
+        ka, kb = seg.robot_kinematics(ra), seg.robot_kinematics(rb)
+        counts = SegmentCounts()
+        worst = WorstSegments() if report is not None and plot else None
+        n_segments = 0
+        for c in iter_segments(scanner.programs.values(), _Rows(scanner.trans, trans), ka, kb,
+                               _Rows(scanner.joints, q_old), _Rows(scanner.joints, q_new),
+                               B if B is not None else np.eye(4),
+                               T_tool if T_tool is not None else _own_tool(ra), samples,
+                               tolerance, max_step, sigma_tol, segment_batch):
+            counts.add(c, ra.name != rb.name)
+            n_segments += 1
+            if report is not None:
+                segment_rows.write(segment_row(c).encode("utf-8"))
+            if worst is not None:
+                worst.add(c)
+        header = header_text(file, joints.frame, joints.count, joints.flagged,
+                             len(scanner.trans), bool(new_trans),
+                             sets_base(scanner.programs.values()), counts, ra.name, rb.name,
+                             mode, samples, tolerance, when)
+
+        # pass 2: the program
+        program = streams[-1]
+        nl = scanner.newline
+        buffer: list[str] = ["\ufeff"] if bom else []
+        buffer.append(header_lines(header, nl))
+        jl, tl = scanner.joint_lines, scanner.trans_lines
+        ji = ti = 0
+        with _open(program_path) as f:
+            again = os.fstat(f.fileno())
+            if (again.st_size, again.st_mtime_ns) != (first.st_size, first.st_mtime_ns):
+                raise AsProgramError(file, None, None, None, "changed while it was converted: "
+                                     "expected a file that stays as it is")
+            for ln in iter_lines(f, file, max_bytes):
+                if ln.number <= scanner.header or is_status_line(ln):
+                    continue
+                notes = counts.status.get(ln.number)
+                if notes:
+                    buffer.append(status_lines(ln, notes, nl))
+                text = ln.text
+                if ji < len(jl) and jl[ji] == ln.number:
+                    if reachable[ji]:
+                        text = _replaced(ln, file, True, q_new[ji] / DEG)
+                    ji += 1
+                elif ti < len(tl) and tl[ti] == ln.number:
+                    if new_trans is not None:
+                        text = _replaced(ln, file, False, new_trans[ti])
+                    ti += 1
+                buffer.append(text + ln.ending)
+                if len(buffer) >= _WRITE_LINES:
+                    program.write(encode("".join(buffer)))
+                    buffer.clear()
+        program.write(encode("".join(buffer)))
+        del buffer
+
+        # the report (and its plot)
+        if report is not None:
+            rep = streams[-2]
+            rep.write(report_top(ra.name, rb.name, header).encode("utf-8"))
+            if joints.count:
+                rep.write(points_head(joints.stats).encode("utf-8"))
+                point_rows.seek(0)
+                shutil.copyfileobj(point_rows, rep)
+                rep.write(POINT_NAMES[0].encode("utf-8"))
+                point_names.seek(0)
+                shutil.copyfileobj(point_names, rep)
+                rep.write(POINT_NAMES[1].encode("utf-8"))
+            rep.write((SEGMENTS_HEAD + SEGMENT_TABLE_HEAD).encode("utf-8"))
+            segment_rows.seek(0)
+            shutil.copyfileobj(segment_rows, rep)
+            png = _report_paths(report, plot)[0] if plot else None
+            rep.write(report_end(png.name if png is not None else None).encode("utf-8"))
+            if worst is not None:
+                from pa10ctl.plots import figure_png
+
+                streams[0].write(figure_png(worst_figure(worst.joint, worst.linear, rb)))
+    return StreamedAsReplacement(tuple(header), tuple(counts.failed), tuple(paths),
+                                 joints.count, n_segments, joints.chunks)
+
+
+def _replaced(line: Line, file: str, joint: bool, new: Array) -> str:
+    """A point line with its new values (as :func:`~pa10ctl.replacement.as_program.render`)."""
+    name, values, spans = parse_point(line, file, ".JOINTS" if joint else ".TRANS", joint)
+    checked = checked_values("joints" if joint else "trans", name, new)
+    return replace_values(line.text, spans, values, checked, _TOLERANCE)
