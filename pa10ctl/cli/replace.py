@@ -66,25 +66,33 @@ def _replace_as(args: argparse.Namespace, options: dict[str, Any]) -> int:
         raise _Usage("--segment: expected --html PAGE with it (the segment the page plays)")
     options["samples"] = args.samples
     options["tolerance"] = args.segment_tolerance / 1000.0
-    done = replace_as(args.program, args.output, args.source, args.target, args.mode,
-                      report_path=args.report, html_path=args.html, segment=args.segment,
-                      **options)
-    res = done.conversion
     pages = []
-    if done.segment is not None and done.overlay_max_deviation is not None:
-        pages.append(f"wrote {args.html}: {terminal_text(done.segment.label)} with both robots "
-                     f"(largest TCP distance {done.overlay_max_deviation * 1000:.4g} mm)")
+    if args.html is None:  # in two passes, in bounded memory
+        from pa10ctl.replacement.as_stream import stream_as
+
+        streamed = stream_as(args.program, args.output, args.source, args.target, args.mode,
+                             report_path=args.report, **options)
+        header, failed, written = streamed.header, streamed.failed, streamed.written
+    else:  # the page needs the checked segments' paths
+        done = replace_as(args.program, args.output, args.source, args.target, args.mode,
+                          report_path=args.report, html_path=args.html, segment=args.segment,
+                          **options)
+        header, failed, written = done.conversion.header, done.conversion.failed, done.written
+        if done.segment is not None and done.overlay_max_deviation is not None:
+            pages.append(f"wrote {args.html}: {terminal_text(done.segment.label)} with both "
+                         f"robots (largest TCP distance {done.overlay_max_deviation * 1000:.4g}"
+                         " mm)")
     summary = {"output": str(args.output), "report": args.report,
-               "written": [str(p) for p in done.written], "header": list(res.header),
-               "segments_failed": [f"{c.label}: {c.reason}" for c in res.failed],
+               "written": [str(p) for p in written], "header": list(header),
+               "segments_failed": [f"{c.label}: {c.reason}" for c in failed],
                "html": pages}
     if args.json:
         print(json.dumps(summary, indent=2))
         return 0
     t = terminal_text
-    for h in res.header:
+    for h in header:
         print(t(h))
-    print("wrote " + ", ".join(t(str(p)) for p in done.written if str(p) != str(args.html)))
+    print("wrote " + ", ".join(t(str(p)) for p in written if str(p) != str(args.html)))
     for line in pages:
         print(t(line))
     return 0

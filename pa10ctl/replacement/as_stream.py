@@ -94,7 +94,8 @@ class StreamedAsReplacement:
     Attributes:
         header: the header lines written (escaped, safe to print).
         failed: the failed segments (without their sampled paths).
-        written: every file written, in order (report plot, report, program).
+        written: every file written, in the order of ``replace_as`` (program, report plot,
+            report).
         points: joint points converted; segments: motions checked or listed.
         chunks: chunks of joint points converted.
     """
@@ -368,7 +369,7 @@ def stream_as(
                 from pa10ctl.plots import figure_png
 
                 streams[0].write(figure_png(worst_figure(worst.joint, worst.linear, rb)))
-    return StreamedAsReplacement(tuple(header), tuple(counts.failed), tuple(paths),
+    return StreamedAsReplacement(tuple(header), tuple(counts.failed), (out, *paths[:-1]),
                                  joints.count, n_segments, joints.chunks)
 
 
