@@ -1,0 +1,220 @@
+"""The streamed AS conversion: byte for byte the files of the one-shot one, chunk boundaries
+anywhere, nothing written on an error, memory bounded."""
+
+from __future__ import annotations
+
+import datetime as dt
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pa10ctl.errors import AsProgramError
+from pa10ctl.replacement.as_report import replace_as
+from pa10ctl.replacement.as_stream import stream_as
+from pa10ctl.support.files import Terminated
+
+DATA = Path(__file__).parent / "data"
+WHEN = dt.datetime(2026, 12, 17, 12, 0, 0, tzinfo=dt.timezone.utc)
+
+
+def generated(n: int, ending: str = "\n", seed: int = 0, bom: bool = False,
+              final_newline: bool = True) -> bytes:
+    """An AS file with every kind of section: an earlier header and status line, a verbatim
+    section with a byte that is not UTF-8, two programs (JMOVE, LMOVE, TOOL, BASE, an
+    expression target, a run-time point), ``n`` joint points (some beyond the old robot's
+    limits), transformation points; ``ending`` ``"mixed"`` cycles CRLF, LF and CR line by
+    line."""
+    rnd = np.random.default_rng(seed)
+    pg0 = np.array([7.6252, -28.4834, -56.5647, 1.4412, -33.8405, -22.2872])
+    joints = pg0 + rnd.uniform(-25.0, 25.0, (n, 6))
+    joints[::11, 0] = 300.0                      # beyond the old robot's limits: flagged
+    lines = [".* pa10ctl replace: an earlier run", ".ROBOTDATA1", "ZSYSTEM TITLE\xff",
+             ".END", ".PROGRAM main()", "  SPEED 50 ALWAYS", "  TOOL NULL",
+             "  ; pa10ctl: an earlier status line"]
+    for i in range(min(n, 12)):
+        lines.append(f"  JMOVE #p{i}" + (" ; a comment" if i % 3 == 0 else ""))
+    lines += ["  LMOVE above_a", "  LMOVE at_a, 1", "  JMOVE above_a+shift", "  POINT tmp = at_a",
+              "  LMOVE tmp", "  JMOVE #p1", ".END", ".PROGRAM sub1()", "  BASE NULL",
+              "lbl: JMOVE #p2", "  LMOVE #p3", "  TOOL at_a", "  JMOVE #p4", "  JMOVE at_a",
+              ".END", ".JOINTS"]
+    lines += [f"#p{i} " + " ".join(f"{v:.4f}" for v in q) + (" -2000.000" if i % 4 == 0 else "")
+              for i, q in enumerate(joints)]
+    lines += [".END", ".TRANS", "above_a -544.181 448.367 591.421 -133.747 178.999 -59.684",
+              "at_a -544.181, 448.367, 391.421, -133.747, 178.999, -59.684", ".END",
+              ".REALS", "x = 1", ".END"]
+    if ending == "mixed":
+        out = "".join(ln + ("\r\n", "\n", "\r")[i % 3] for i, ln in enumerate(lines))
+    else:
+        out = "".join(ln + ending for ln in lines)
+    if not final_newline:
+        out = out.rstrip("\r\n")
+    return (b"\xef\xbb\xbf" if bom else b"") + out.encode("latin-1")  # 0xff: not UTF-8
+
+
+def _both(tmp_path: Path, program: Path, chunk: int, batch: int | None = None,
+          **options: object) -> tuple[bytes, bytes, bytes, bytes]:
+    """The program and report of the one-shot and of the streamed conversion."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir(exist_ok=True)
+    b.mkdir(exist_ok=True)
+    done = replace_as(program, a / "out.as", report_path=a / "r.md", when=WHEN,
+                      **options)  # type: ignore[arg-type]
+    streamed = stream_as(program, b / "out.as", report_path=b / "r.md", when=WHEN,
+                         chunk_points=chunk, segment_batch=batch or chunk,
+                         **options)  # type: ignore[arg-type]
+    assert streamed.header == done.conversion.header
+    assert [c.label for c in streamed.failed] == [c.label for c in done.conversion.failed]
+    assert [p.name for p in streamed.written] == [p.name for p in done.written]
+    assert (a / "r_segments.png").exists() and (b / "r_segments.png").exists()
+    return ((a / "out.as").read_bytes(), (b / "out.as").read_bytes(),
+            (a / "r.md").read_bytes(), (b / "r.md").read_bytes())
+
+
+@pytest.mark.parametrize("name", ["pg0.as", "cell.as"])
+@pytest.mark.parametrize("mode", ["thesis", "exact"])
+@pytest.mark.parametrize("chunk", [3, 7])
+def test_streamed_files_equal_the_one_shot_files(name: str, mode: str, chunk: int,
+                                                 tmp_path: Path) -> None:
+    pa, pb, ra, rb = _both(tmp_path, DATA / name, chunk, mode=mode)
+    assert pa == pb
+    assert ra == rb
+
+
+@pytest.mark.parametrize(("ending", "bom", "final"), [
+    ("\n", False, True), ("\r\n", True, True), ("\r", False, False), ("mixed", False, True),
+    ("mixed", True, False)])
+@pytest.mark.parametrize("chunk", [3, 7])
+def test_streamed_generated_files_equal_the_one_shot_files(ending: str, bom: bool, final: bool,
+                                                           chunk: int, tmp_path: Path) -> None:
+    program = tmp_path / "gen.as"
+    program.write_bytes(generated(40, ending, bom=bom, final_newline=final))
+    pa, pb, ra, rb = _both(tmp_path, program, chunk, mode="exact")
+    assert b"; pa10ctl: JMOVE" in pa and b"source-limit" in pa   # failed segments, flags
+    assert b"an earlier" not in pa and b"TITLE\xff" in pa
+    assert pa == pb
+    assert ra == rb
+
+
+@pytest.mark.parametrize("options", [
+    {"mode": "exact", "base_offset": [0.1, -0.05, 0.0, 0.0, 0.0, 0.2]},   # trans points moved
+    {"mode": "exact", "source": "ux150", "target": "ux150"},              # same robot
+    {"mode": "thesis", "base_offset": [0.05, 0.0, 0.0, 0.0, 0.0, 0.0]},
+])
+def test_streamed_conversion_options(options: dict[str, object], tmp_path: Path) -> None:
+    program = tmp_path / "gen.as"
+    program.write_bytes(generated(25, "\r\n", seed=2))
+    pa, pb, ra, rb = _both(tmp_path, program, 7, batch=3, **options)
+    assert pa == pb
+    assert ra == rb
+
+
+def _outputs(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+@pytest.mark.parametrize(("bad", "where"), [
+    ("#p37 1 2 3 4 5", "j6"),                   # a malformed point in the last chunk
+    ("#p5 1 2 3 4 5 6", "name"),                # a duplicate, found in a later chunk
+    ("#p38 1 2 3 4 5 7,2057", "j6"),
+])
+def test_a_bad_line_in_any_chunk_changes_no_output(bad: str, where: str,
+                                                   tmp_path: Path) -> None:
+    text = generated(40).decode("latin-1")
+    lines = text.split("\n")
+    at = next(i for i, ln in enumerate(lines) if ln.startswith("#p37 "))
+    lines[at] = bad
+    program = tmp_path / "in" / "bad.as"
+    program.parent.mkdir()
+    program.write_bytes("\n".join(lines).encode("latin-1"))
+    out = tmp_path / "out"
+    out.mkdir()
+    for name in ("o.as", "r.md", "r_segments.png"):
+        (out / name).write_bytes(b"before")
+    with pytest.raises(AsProgramError) as one_shot:
+        replace_as(program, out / "o.as", report_path=out / "r.md", mode="exact")
+    with pytest.raises(AsProgramError) as streamed:
+        stream_as(program, out / "o.as", report_path=out / "r.md", mode="exact",
+                  chunk_points=3)
+    assert str(streamed.value) == str(one_shot.value)
+    assert streamed.value.line == at + 1 and streamed.value.column == where
+    assert _outputs(out) == {n: b"before" for n in ("o.as", "r.md", "r_segments.png")}
+
+
+def test_sigterm_while_streaming_changes_no_output(tmp_path: Path) -> None:
+    program = tmp_path / "gen.as"
+    program.write_bytes(generated(40))
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "o.as").write_bytes(b"before")
+
+    def progress(points: int) -> None:
+        if points >= 20:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    with pytest.raises(Terminated):
+        stream_as(program, out / "o.as", report_path=out / "r.md", mode="exact",
+                  chunk_points=7, progress=progress)
+    assert _outputs(out) == {"o.as": b"before"}
+
+
+def test_cli_streams_as_programs_with_the_same_json(tmp_path: Path) -> None:
+    """``replace X.as`` without ``--html`` streams; its files and JSON are those of the
+    one-shot run (``--html`` goes the one-shot way)."""
+    import json
+
+    program = tmp_path / "gen.as"
+    program.write_bytes(generated(20, "\r\n"))
+    cli = [sys.executable, "-m", "pa10ctl", "replace", str(program), "--mode", "exact"]
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    streamed = subprocess.run([*cli, "-o", str(tmp_path / "s.as"), "--report",
+                               str(tmp_path / "s.md"), "--json"], capture_output=True,
+                              text=True, env=env, check=True)
+    paged = subprocess.run([*cli, "-o", str(tmp_path / "h.as"), "--report",
+                            str(tmp_path / "h.md"), "--html", str(tmp_path / "h.html"),
+                            "--json"], capture_output=True, text=True, env=env, check=True)
+    a, b = json.loads(streamed.stdout), json.loads(paged.stdout)
+    assert a.keys() == b.keys() and a["header"][1:] == b["header"][1:]
+    assert a["segments_failed"] == b["segments_failed"] and a["segments_failed"]
+    assert [Path(p).suffix for p in a["written"]] == [".as", ".png", ".md"]
+    assert _without_stamp(tmp_path / "s.as") == _without_stamp(tmp_path / "h.as")
+
+
+def _without_stamp(path: Path) -> bytes:
+    lines = path.read_bytes().split(b"\r\n")
+    return b"\r\n".join(lines[1:])   # the first header line holds the time
+
+
+MEMORY_SCRIPT = textwrap.dedent("""
+    import sys, tracemalloc
+    from pathlib import Path
+    from pa10ctl.replacement.as_stream import stream_as
+    n, folder = int(sys.argv[1]), Path(sys.argv[2])
+    row = "#p{} 7.6252 -28.4834 -56.5647 1.4412 -33.8405 -22.2872\\n"
+    with open(folder / "big.as", "w") as f:
+        f.write(".PROGRAM main()\\n  JMOVE #p0\\n  JMOVE #p1\\n  LMOVE #p2\\n.END\\n.JOINTS\\n")
+        for i in range(n):
+            f.write(row.format(i))
+        f.write(".END\\n")
+    tracemalloc.start()
+    stream_as(folder / "big.as", folder / "out.as", mode="exact", report_path=folder / "r.md",
+              plot=False)
+    print(tracemalloc.get_traced_memory()[1])
+""")
+
+
+def test_streamed_memory_stays_bounded(tmp_path: Path) -> None:
+    """200 000 joint points: the traced peak stays under 80 MB (400 bytes per point; the
+    one-shot conversion holds about 5 000 bytes per point)."""
+    n = 200_000
+    done = subprocess.run([sys.executable, "-c", MEMORY_SCRIPT, str(n), str(tmp_path)],
+                          capture_output=True, text=True, check=True)
+    peak = int(done.stdout.split()[-1])
+    assert peak < 400 * n, f"{peak / 1e6:.1f} MB"
+    out = (tmp_path / "out.as").read_bytes()
+    assert out.count(b"\n#p") == n - 1 and out.endswith(b".END\n")
