@@ -108,10 +108,25 @@ class StreamedAsReplacement:
     chunks: int
 
 
-class _Rows(Mapping[str, Array]):
-    """Rows of an array by lower-case point name (no per-point objects)."""
+class _Chunks:
+    """Rows kept as the arrays of the chunks they came in (``size`` rows each but the last), so
+    that no array of every row is ever made (nor its copy)."""
 
-    def __init__(self, keys: Mapping[str, int], values: Array) -> None:
+    def __init__(self, size: int, width: int) -> None:
+        self.size, self.width = size, width
+        self.parts: list[Array] = []
+
+    def append(self, part: Array) -> None:
+        self.parts.append(part)
+
+    def __getitem__(self, index: int) -> Array:
+        return np.asarray(self.parts[index // self.size][index % self.size])
+
+
+class _Rows(Mapping[str, Array]):
+    """Rows of chunked arrays by lower-case point name (no per-point objects)."""
+
+    def __init__(self, keys: Mapping[str, int], values: _Chunks | Array) -> None:
         self._keys, self._values = keys, values
 
     def __getitem__(self, key: str) -> Array:
@@ -143,9 +158,9 @@ class _Joints:
         self.names, self.table = names, table
         self.pending: list[tuple[float, ...]] = []
         self.pending_names: list[str] = []
-        self.q_old: list[Array] = []
-        self.q_new: list[Array] = []
-        self.reach: list[Array] = []
+        self.q_old = _Chunks(chunk, 6)      # [rad]
+        self.q_new = _Chunks(chunk, 6)      # [rad], NaN: out of reach
+        self.reach = _Chunks(chunk, 1)
         self.flagged: list[tuple[str, str, bool]] = []
         self.stats = ConversionStats()
         self.frame = "-"
@@ -182,14 +197,6 @@ class _Joints:
         self.pending, self.pending_names = [], []
         if self.progress is not None:
             self.progress(self.count)
-
-    def arrays(self) -> tuple[Array, Array, Array]:
-        """Both robots' joint values [rad] and the new robot's reach, every point."""
-        if not self.q_old:
-            return np.empty((0, 6)), np.empty((0, 6)), np.empty(0, bool)
-        out = tuple(np.concatenate(parts) for parts in (self.q_old, self.q_new, self.reach))
-        self.q_old, self.q_new, self.reach = [], [], []
-        return out[0], out[1], out[2]
 
 
 def stream_as(
@@ -285,7 +292,7 @@ def stream_as(
                 scanner.feed(line)
         scanner.finish()
         joints.flush()
-        q_old, q_new, reachable = joints.arrays()
+        q_old, q_new, reachable = joints.q_old, joints.q_new, joints.reach
         trans = np.array(trans_values, float).reshape(-1, 6)
         new_trans: list[Array] | None = None
         if B is not None:
