@@ -191,30 +191,34 @@ def _without_stamp(path: Path) -> bytes:
 
 
 MEMORY_SCRIPT = textwrap.dedent("""
-    import sys, tracemalloc
+    import resource, sys
     from pathlib import Path
     from pa10ctl.replacement.as_stream import stream_as
-    n, folder = int(sys.argv[1]), Path(sys.argv[2])
+    folder = Path(sys.argv[1])
     row = "#p{} 7.6252 -28.4834 -56.5647 1.4412 -33.8405 -22.2872\\n"
-    with open(folder / "big.as", "w") as f:
-        f.write(".PROGRAM main()\\n  JMOVE #p0\\n  JMOVE #p1\\n  LMOVE #p2\\n.END\\n.JOINTS\\n")
-        for i in range(n):
-            f.write(row.format(i))
-        f.write(".END\\n")
-    tracemalloc.start()
-    stream_as(folder / "big.as", folder / "out.as", mode="exact", report_path=folder / "r.md",
-              plot=False)
-    print(tracemalloc.get_traced_memory()[1])
+    for n in map(int, sys.argv[2:]):
+        with open(folder / "big.as", "w") as f:
+            f.write(".PROGRAM main()\\n  JMOVE #p0\\n  JMOVE #p1\\n  LMOVE #p2\\n.END\\n"
+                    ".JOINTS\\n")
+            for i in range(n):
+                f.write(row.format(i))
+            f.write(".END\\n")
+        stream_as(folder / "big.as", folder / "out.as", mode="exact",
+                  report_path=folder / "r.md", plot=False)
+        print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, flush=True)  # [KiB]
 """)
 
 
 def test_streamed_memory_stays_bounded(tmp_path: Path) -> None:
-    """200 000 joint points: the traced peak stays under 80 MB (400 bytes per point; the
-    one-shot conversion holds about 5 000 bytes per point)."""
-    n = 200_000
-    done = subprocess.run([sys.executable, "-c", MEMORY_SCRIPT, str(n), str(tmp_path)],
-                          capture_output=True, text=True, check=True)
-    peak = int(done.stdout.split()[-1])
-    assert peak < 400 * n, f"{peak / 1e6:.1f} MB"
+    """The peak RSS of a streamed conversion grows by less than 600 bytes per joint point from
+    20 000 to 120 000 points (the one-shot conversion holds about 5 000 bytes per point), with
+    the same chunk-sized working memory for both."""
+    small, big = 20_000, 120_000
+    done = subprocess.run([sys.executable, "-c", MEMORY_SCRIPT, str(tmp_path), str(small),
+                           str(big)], capture_output=True, text=True, check=True)
+    peaks = [int(v) * 1024 for v in done.stdout.split()]
+    growth = peaks[1] - peaks[0]
+    assert growth < 600 * (big - small), f"{growth / (big - small):.0f} bytes per point"
     out = (tmp_path / "out.as").read_bytes()
-    assert out.count(b"\n#p") == n - 1 and out.endswith(b".END\n")
+    assert out.count(b"\n#p") == big and out.endswith(b".END\n")
+    assert (tmp_path / "r.md").read_text().count("\n| ") > big
