@@ -33,7 +33,9 @@ is escaped with :func:`pa10ctl.support.text.line_text`, so no name can end its c
 start a section; a new value that is not finite is refused, never written.
 
 The file is read through :func:`pa10ctl.support.files.read_input` (a regular file of at most
-64 MiB; a FIFO or a device is refused at once) and every line is at most
+64 MiB; a FIFO or a device is refused at once; :func:`iter_lines` reads an open file line by line
+for the streamed conversion, :mod:`pa10ctl.replacement.as_stream`, and :class:`Scanner` applies
+the rules below one line at a time for both) and every line is at most
 :data:`~pa10ctl.replacement.program_csv.MAX_LINE_CHARS` characters long. Point values follow the
 numeric rule of the CSV programs (:func:`~pa10ctl.replacement.program_csv.parse_number`: finite
 numbers in ASCII digits; joint values and O, A, T within +-720 deg, X, Y, Z within
@@ -69,7 +71,8 @@ from pa10ctl.support.text import line_text
 __all__ = [
     "Line", "JointPoint", "TransPoint", "Statement", "Motion", "AsProgram", "AsFile",
     "parse_as", "read_as", "render", "encode", "format_value", "HEADER_MARK", "MAX_POSITION_MM",
-    "STATUS_MARK",
+    "STATUS_MARK", "Scanner", "iter_lines", "parse_point", "replace_values", "checked_values",
+    "header_lines", "status_lines", "is_status_line", "newline_of",
 ]
 
 #: Lines starting with this are the header a pa10ctl run wrote (dropped when rewritten).
@@ -389,7 +392,7 @@ def _check_text(line: Line, file: str, section: str | None) -> None:
                              "expected ASCII/UTF-8 in programs, points and section lines")
 
 
-class _Scanner:
+class Scanner:
     """The reading rules of :func:`parse_as`, applied one line at a time (the one-shot reader
     and the streamed conversion share them).
 
@@ -579,7 +582,7 @@ def parse_as(text: str, file: str = "<string>") -> AsFile:
         else:
             trans[name.lower()] = TransPoint(name, line.number, values, spans)
 
-    scanner = _Scanner(file, point)
+    scanner = Scanner(file, point)
     for line in lines:
         scanner.feed(line)
     scanner.finish()
@@ -599,7 +602,7 @@ def iter_lines(f: BinaryIO, file: str, max_bytes: int) -> Iterator[Line]:
     Raises:
         AsProgramError: more than ``max_bytes`` bytes, or the file cannot be read (a line is
             held until its line break, so one longer than the line cap costs memory up to
-            ``max_bytes``; :class:`_Scanner` refuses it).
+            ``max_bytes``; :class:`Scanner` refuses it).
     """
     pending, number, total, first = b"", 0, 0, True
     while True:

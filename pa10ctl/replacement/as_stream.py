@@ -3,7 +3,7 @@
 (up to the 64 MiB input cap: about 10^6 joint points).
 
 :func:`stream_as` reads the file twice, through :func:`pa10ctl.support.files.open_input` and
-the reader's own rules (:class:`~pa10ctl.replacement.as_program._Scanner`, the code
+the reader's own rules (:class:`~pa10ctl.replacement.as_program.Scanner`, the code
 :func:`~pa10ctl.replacement.as_program.parse_as` runs, line by line):
 
 1. pass 1 reads it line by line, converting the joint points ``chunk_points`` at a time
@@ -54,7 +54,7 @@ from pa10ctl.replacement.as_conversion import (
 )
 from pa10ctl.replacement.as_program import (
     Line,
-    _Scanner,
+    Scanner,
     checked_values,
     encode,
     header_lines,
@@ -283,7 +283,7 @@ def stream_as(
                 trans_names.append(name)
 
         # pass 1: read, check, convert the joint points
-        scanner = _Scanner(file, point)
+        scanner = Scanner(file, point)
         with _open(program_path) as f:
             first = os.fstat(f.fileno())
             bom = f.read(3) == "\ufeff".encode()
