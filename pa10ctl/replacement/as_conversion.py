@@ -407,9 +407,11 @@ def convert_as(
     checks = list(iter_segments(af.programs.values(), trans_values, ka, kb, joint_old,
                                 joint_new, B if B is not None else np.eye(4), tool_default,
                                 samples, tolerance, max_step, sigma_tol))
-    flagged = [] if conv is None else [
-        (af.joints[names[i]].name, conv.status[i], bool(conv.reachable[i]))
-        for i in np.flatnonzero(~conv.ok).tolist()]
+    flagged: list[tuple[str, str, bool]] = []
+    if conv is not None:
+        reach = conv.reachable     # a property: computed once, not once per point
+        flagged = [(af.joints[names[i]].name, conv.status[i], bool(reach[i]))
+                   for i in np.flatnonzero(~conv.ok).tolist()]
     counts = SegmentCounts()
     for c in checks:
         counts.add(c, ra.name != rb.name)
