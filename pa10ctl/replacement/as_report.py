@@ -291,7 +291,9 @@ def replace_as(program_path: str | Path, output_path: str | Path, source: Any = 
     exists, it is not a folder, not the program nor another input); then everything is made in
     memory (a bad ``segment`` is refused there); then every file is written by one
     :func:`pa10ctl.support.files.write_outputs`, so an error at any point leaves no output file
-    changed.
+    changed. Everything is held in memory (about 5 KB per joint point);
+    :func:`pa10ctl.replacement.as_stream.stream_as` writes the same program and report in bounded
+    memory (not the page).
 
     Raises:
         InputError: an output that is not an ``.as`` file, a bad output path or ``segment``.
