@@ -222,3 +222,13 @@ def test_streamed_memory_stays_bounded(tmp_path: Path) -> None:
     out = (tmp_path / "out.as").read_bytes()
     assert out.count(b"\n#p") == big and out.endswith(b".END\n")
     assert (tmp_path / "r.md").read_text().count("\n| ") > big
+
+
+def test_streamed_program_without_a_report(tmp_path: Path) -> None:
+    program = tmp_path / "gen.as"
+    program.write_bytes(generated(12, "\r"))
+    replace_as(program, tmp_path / "a.as", mode="exact", when=WHEN)
+    done = stream_as(program, tmp_path / "b.as", mode="exact", when=WHEN, chunk_points=5)
+    assert done.written == (tmp_path / "b.as",) and done.chunks == 3 and done.points == 12
+    assert (tmp_path / "a.as").read_bytes() == (tmp_path / "b.as").read_bytes()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.as", "b.as", "gen.as"]
