@@ -232,3 +232,21 @@ def test_streamed_program_without_a_report(tmp_path: Path) -> None:
     assert done.written == (tmp_path / "b.as",) and done.chunks == 3 and done.points == 12
     assert (tmp_path / "a.as").read_bytes() == (tmp_path / "b.as").read_bytes()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.as", "b.as", "gen.as"]
+
+
+@pytest.mark.parametrize("text", [".PROGRAM a()\n.END\n",
+                                  ".PROGRAM a()\n  SPEED 50\n.END\n.JOINTS\n.END\n"])
+@pytest.mark.parametrize("streamed", [True, False])
+def test_a_program_without_points_is_refused(text: str, streamed: bool, tmp_path: Path) -> None:
+    """Programs only: nothing to convert, refused on both paths before anything is written
+    (not "0 converted" and a copy of the input)."""
+    from pa10ctl.replacement.as_conversion import convert_as
+
+    program = tmp_path / "e.as"
+    program.write_text(text)
+    with pytest.raises(AsProgramError, match="no point to convert: expected joint points"):
+        if streamed:
+            stream_as(program, tmp_path / "o.as", report_path=tmp_path / "r.md")
+        else:
+            convert_as(program)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["e.as"]

@@ -34,7 +34,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from pa10ctl.errors import InputError
+from pa10ctl.errors import AsProgramError, InputError
 from pa10ctl.model import as_robot
 from pa10ctl.poses import matrix_to_pose, pose_to_matrix
 from pa10ctl.replacement import segments as seg
@@ -376,6 +376,7 @@ def convert_as(
     """
     check_settings(samples, tolerance, max_step, sigma_tol)
     af = asfile if isinstance(asfile, AsFile) else read_as(asfile)
+    check_has_points(af.file, len(af.joints), len(af.trans))
     ra, rb = six_axis(source, target)
     B = _transform(base_offset, "base_offset")
     T_tool = _transform(tool, "tool")
@@ -437,6 +438,19 @@ def check_settings(samples: int, tolerance: float, max_step: float, sigma_tol: f
             raise InputError(name, f"a finite number > 0{' ' + unit if unit else ''}",
                              f"{value:g}" if isinstance(value, float) else repr(value))
     seg.sample_grid(samples)
+
+
+def check_has_points(file: str, n_joints: int, n_trans: int) -> None:
+    """A file to convert has a point to convert: one with programs only (or empty sections)
+    would be written back unchanged with "0 converted", which says nothing about the new robot.
+
+    Raises:
+        AsProgramError: no joint and no transformation point.
+    """
+    if n_joints == 0 and n_trans == 0:
+        raise AsProgramError(file, None, None, None,
+                             "no point to convert: expected joint points in a '.JOINTS' or "
+                             "transformation points in a '.TRANS' section")
 
 
 def six_axis(source: Any, target: Any) -> tuple[Any, Any]:

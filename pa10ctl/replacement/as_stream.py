@@ -44,6 +44,7 @@ from pa10ctl.replacement.as_conversion import (
     SEGMENT_TABLE_HEAD,
     SegmentCheck,
     SegmentCounts,
+    check_has_points,
     check_settings,
     header_text,
     iter_segments,
@@ -291,6 +292,7 @@ def stream_as(
             for line in iter_lines(f, file, max_bytes):
                 scanner.feed(line)
         scanner.finish()
+        check_has_points(file, len(scanner.joints), len(scanner.trans))
         joints.flush()
         q_old, q_new, reachable = joints.q_old, joints.q_new, joints.reach
         trans = np.array(trans_values, float).reshape(-1, 6)
