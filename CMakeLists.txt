@@ -69,7 +69,17 @@ target_compile_definitions(pa10ctl_pinocchio INTERFACE ${PA10CTL_PINOCCHIO_DEFIN
 target_link_libraries(pa10ctl_pinocchio INTERFACE Eigen3::Eigen "${PINOCCHIO_DEFAULT_LIBRARY}"
                       "${BOOST_SERIALIZATION_LIBRARY}")
 
-nanobind_add_module(_core NB_STATIC NOMINSIZE pa10ctl/native/core.cpp)
+# The core: one header per concept in pa10ctl/native/include/pa10ctl/ (the laws, the plant, the
+# loop; inline), the bindings per concept in pa10ctl/native/bindings/ (module.cpp defines the
+# module, each expose-*.cpp one concept's classes and functions; Ninja compiles them in parallel).
+nanobind_add_module(_core NB_STATIC NOMINSIZE
+  pa10ctl/native/bindings/module.cpp
+  pa10ctl/native/bindings/expose-model.cpp
+  pa10ctl/native/bindings/expose-references.cpp
+  pa10ctl/native/bindings/expose-controllers.cpp
+  pa10ctl/native/bindings/expose-bench.cpp
+  pa10ctl/native/bindings/expose-simulation.cpp)
+target_include_directories(_core PRIVATE pa10ctl/native/include)
 target_link_libraries(_core PRIVATE pa10ctl_pinocchio)
 # -ffp-contract=off: no fused multiply-add unless written, so the compiled laws round the same way
 # on every processor (GCC fuses a * b + c by default where the processor has FMA, e.g. arm64)

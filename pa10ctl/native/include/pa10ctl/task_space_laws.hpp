@@ -1,0 +1,118 @@
+// pa10ctl native core: the task-space laws on the tool line (TaskSpaceController).
+//   operational space (thesis eq. 2.35): alpha = J_A^{-1}(xdd_d + K_D e' + K_P e - Jdot_A qdot),
+//                                        u = B alpha + n (eq. 4.3)
+//   impedance (eqs. 2.48/2.49, without force measurement eq. 2.42):
+//     alpha = J_A^{-1} M_d^{-1} (M_d xdd_d + K_D e' + K_P e - M_d Jdot_A qdot [- h_A]),
+//     u = B alpha + n [+ J^T h]
+//   admittance: M_a xdd_c + D_a(|xd_c|) xd_c + K_a (x_c - x_d) = -h_f, tracked by eq. 2.35
+
+#pragma once
+
+#include <cmath>
+#include <utility>
+
+#include "pa10ctl/gains.hpp"
+#include "pa10ctl/task_space.hpp"
+
+namespace pa10ctl {
+
+// Cartesian computed torque (thesis eq. 2.35): alpha = J_A^{-1}(xdd_d + K_D e' + K_P e - Jdot_A
+// qdot), u = B alpha + n (eq. 4.3).
+struct OperationalSpace : TaskSpaceController {
+  Gain6 kp, kd;
+  template <typename... A>
+  OperationalSpace(const Mat& kp_, const Mat& kd_, A&&... a)
+      : TaskSpaceController(std::forward<A>(a)...), kp(kp_), kd(kd_) {}
+
+  void compute(double t, const Vec& q, const Vec& v, const Vec6& h, Vec& tau) override {
+    update(t, q, v);
+    const Vec6 xdd = xdd_ref + kd * de + kp * e;
+    tau = rnea(model(), data, q, v, joint_acceleration(q, v, xdd));
+  }
+};
+
+// Impedance, with force measurement (eqs. 2.48/2.49) or without (eq. 2.42):
+//   alpha = J_A^{-1} M_d^{-1} (M_d xdd_d + K_D e' + K_P e - M_d Jdot_A qdot [- h_A])
+//   u = B alpha + n [+ J^T h]
+struct Impedance : TaskSpaceController {
+  Gain6 md_inv, kd, kp;
+  bool force_measurement;
+  template <typename... A>
+  Impedance(const Mat& md, const Mat& kd_, const Mat& kp_, bool fm, A&&... a)
+      : TaskSpaceController(std::forward<A>(a)...), md_inv(Mat(Gain6::checked(md).inverse())), kd(kd_), kp(kp_),
+        force_measurement(fm) {}
+
+  void compute(double t, const Vec& q, const Vec& v, const Vec6& h, Vec& tau) override {
+    update(t, q, v);
+    Vec6 f = kd * de + kp * e;
+    if (force_measurement) f -= task_wrench(h);                      // - h_A (2.49)
+    const Vec6 xdd = md_inv * f + xdd_ref;                           // (2.49)
+    tau = rnea(model(), data, q, v, joint_acceleration(q, v, xdd));  // (2.48)
+    if (force_measurement) tau += J.transpose() * h;                 // + J^T h (2.48)
+  }
+};
+
+// Admittance: M_a xdd_c + D_a(|xd_c|) xd_c + K_a (x_c - x_d) = f_ext = -h_f, integrated at the
+// control rate (semi-implicit Euler), tracked by an inner eq.-2.35 loop (+ J^T h, as eq. 2.48).
+struct Admittance : TaskSpaceController {
+  Gain3 ma_inv, ka;
+  Gain6 kp_inner, kd_inner;
+  // D_a(s) = d_low + (d_high - d_low) exp(-s / speed_scale); a constant: d_high = d_low
+  double d_high, d_low, speed_scale;
+  bool compensate_force;
+  Vec3 x_c = Vec3::Zero(), xd_c = Vec3::Zero(), xdd_c = Vec3::Zero();
+  bool started = false;
+  double t_prev = 0.0;
+
+  template <typename... A>
+  Admittance(const Mat& ma, double d_high_, double d_low_, double speed_scale_, const Mat& ka_,
+             const Mat& kp_inner_, const Mat& kd_inner_, bool compensate, A&&... a)
+      : TaskSpaceController(std::forward<A>(a)...), ma_inv(Mat(Gain3::checked(ma).inverse())), ka(ka_),
+        kp_inner(kp_inner_), kd_inner(kd_inner_), d_high(d_high_), d_low(d_low_),
+        speed_scale(speed_scale_), compensate_force(compensate) {}
+
+  void reset(const Vec& q, const Vec& v) override {
+    TaskSpaceController::reset(q, v);
+    frames_forward_kinematics(model(), data, q);
+    x_c = data.oMf[frame_id].translation();
+    xd_c.setZero();
+    xdd_c.setZero();
+    started = false;
+  }
+
+  double damping_at(double speed) const {
+    if (d_high == d_low) return d_low;
+    return d_low + (d_high - d_low) * std::exp(-speed / speed_scale);
+  }
+
+  void compute(double t, const Vec& q, const Vec& v, const Vec6& h, Vec& tau) override {
+    if (!started) {
+      reset(q, v);
+      started = true;
+      t_prev = t;
+    }
+    const double dt = t - t_prev;
+    t_prev = t;
+    update(t, q, v);
+    const double d_a = damping_at(xd_c.norm());
+    monitor[3] = d_a;
+    const Vec3 force = -h.head<3>() - d_a * xd_c - ka * (x_c - ref.position);
+    xdd_c = ma_inv * force;
+    if (dt > 0.0) {
+      xd_c += xdd_c * dt;
+      x_c += xd_c * dt;
+    }
+    reference_position = x_c;
+    reference_velocity = xd_c;
+    // inner loop on x_c (position rows); orientation rows keep the trajectory's error
+    e.head<3>() = x_c - position;
+    de.head<3>() = xd_c - velocity;
+    Vec6 xdd;
+    xdd << xdd_c, xdd_ref.tail<3>();
+    xdd += kd_inner * de + kp_inner * e;
+    tau = rnea(model(), data, q, v, joint_acceleration(q, v, xdd));
+    if (compensate_force) tau += J.transpose() * h;
+  }
+};
+
+}  // namespace pa10ctl
