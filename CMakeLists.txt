@@ -71,15 +71,27 @@ target_link_libraries(pa10ctl_pinocchio INTERFACE Eigen3::Eigen "${PINOCCHIO_DEF
 
 # The core: one header per concept in pa10ctl/native/include/pa10ctl/ (the laws, the plant, the
 # loop; inline), the bindings per concept in pa10ctl/native/bindings/ (module.cpp defines the
-# module, each expose-*.cpp one concept's classes and functions; Ninja compiles them in parallel).
-nanobind_add_module(_core NB_STATIC NOMINSIZE
-  pa10ctl/native/bindings/module.cpp
-  pa10ctl/native/bindings/expose-model.cpp
-  pa10ctl/native/bindings/expose-references.cpp
-  pa10ctl/native/bindings/expose-controllers.cpp
-  pa10ctl/native/bindings/expose-bench.cpp
-  pa10ctl/native/bindings/expose-simulation.cpp)
+# module, each expose-*.cpp one concept's classes and functions).
+set(PA10CTL_BINDINGS_CONTROLLERS pa10ctl/native/bindings/expose-controllers.cpp)
+set(PA10CTL_BINDINGS_REST
+    pa10ctl/native/bindings/module.cpp
+    pa10ctl/native/bindings/expose-model.cpp
+    pa10ctl/native/bindings/expose-references.cpp
+    pa10ctl/native/bindings/expose-bench.cpp
+    pa10ctl/native/bindings/expose-simulation.cpp)
+nanobind_add_module(_core NB_STATIC NOMINSIZE ${PA10CTL_BINDINGS_CONTROLLERS}
+                    ${PA10CTL_BINDINGS_REST})
 target_include_directories(_core PRIVATE pa10ctl/native/include)
+# Compiled as two translation units, one per core of a 2-core machine: the controllers (the
+# heaviest file) and the rest. Each file also compiles alone (-DPA10CTL_UNITY_BUILD=OFF), but every
+# translation unit parses Pinocchio, Eigen and nanobind again (~10 s of CPU each), so six of them
+# cost ~45 s more CPU than one; two groups keep the parallel build without that.
+option(PA10CTL_UNITY_BUILD "compile the bindings files in two groups" ON)
+if(PA10CTL_UNITY_BUILD)
+  set_source_files_properties(${PA10CTL_BINDINGS_CONTROLLERS} PROPERTIES UNITY_GROUP controllers)
+  set_source_files_properties(${PA10CTL_BINDINGS_REST} PROPERTIES UNITY_GROUP rest)
+  set_target_properties(_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+endif()
 target_link_libraries(_core PRIVATE pa10ctl_pinocchio)
 # -ffp-contract=off: no fused multiply-add unless written, so the compiled laws round the same way
 # on every processor (GCC fuses a * b + c by default where the processor has FMA, e.g. arm64)
