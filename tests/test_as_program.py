@@ -595,3 +595,22 @@ def test_conversion_cost_is_linear_in_points() -> None:
     small = min(seconds(2000) for _ in range(2))
     large = seconds(32000)
     assert large < 32 * small, (small, large)
+
+
+@pytest.mark.parametrize("tool", ["TOOL mystery", "TOOL TRANS(1,x,3)", "BASE elsewhere"])
+def test_motions_after_an_unknown_tool_are_not_checked(tool: str, tmp_path: Path) -> None:
+    """JMOVEs after a TOOL or BASE whose pose the file does not give: their joint values convert,
+    their TCP paths cannot be compared, so the segments say so (it was an AssertionError)."""
+    from pa10ctl.replacement.as_stream import stream_as
+
+    text = (".PROGRAM main()\n  " + tool + "\n  JMOVE #a\n  JMOVE #b\n.END\n.JOINTS\n"
+            "#a 10 5 -40 0 -30 0\n#b 20 10 -50 0 -40 0\n.END\n")
+    src = tmp_path / "t.as"
+    src.write_text(text)
+    res = convert_as(asp.parse_as(text, "t.as"), "ux150", "bx100l", "exact")
+    second = [c for c in res.segments if c.line == 4]
+    assert [(c.status, c.reason) for c in second] == [
+        ("not checked", "TOOL or BASE is set to a pose not known from the file")]
+    streamed = stream_as(src, tmp_path / "o.as", mode="exact")  # the same segment checks
+    assert streamed.failed == () and (tmp_path / "o.as").is_file()
+    assert any("2 not checked" in h for h in streamed.header), streamed.header

@@ -148,6 +148,9 @@ def _oat_values(T: Array) -> Array:
 _TRANS_LITERAL = re.compile(r"^TRANS\s*\(([^)]*)\)$", re.IGNORECASE)
 
 
+_UNKNOWN_FRAME = "TOOL or BASE is set to a pose not known from the file"
+
+
 def _frame_value(argument: str, trans: Mapping[str, Array]) -> Array | None:
     """The pose a TOOL/BASE argument names [m]: NULL, a transformation point or a ``TRANS(x, y,
     z, o, a, t)`` literal; ``None`` when it cannot be known from the file."""
@@ -281,7 +284,11 @@ def iter_segments(programs: Iterable[AsProgram], trans: Mapping[str, Array],
                                         "not checked", why))
                 prev = here
                 continue
-            assert T_tool is not None and T_base is not None
+            if T_tool is None or T_base is None:  # the TCP paths depend on them
+                out.append(SegmentCheck(prog.name, st.line, st.keyword, start, st.target,
+                                        "not checked", _UNKNOWN_FRAME))
+                prev = here
+                continue
             if not (np.isfinite(prev.q_new).all() and np.isfinite(here.q_new).all()):
                 bad = prev.name if not np.isfinite(prev.q_new).all() else here.name
                 out.append(SegmentCheck(prog.name, st.line, st.keyword, start, st.target,
@@ -326,7 +333,7 @@ def _resolve(st: Motion, trans: Mapping[str, Array], ka: seg.Kinematics, kb: seg
     if st.point not in trans:
         return f"target '{st.target}' is assigned when the program runs"
     if T_tool is None or T_base is None:
-        return "TOOL or BASE is set to a pose not known from the file"
+        return _UNKNOWN_FRAME
     P = T_base @ _oat_matrix(trans[st.point])
     qa, va, la = ka.ik(P[None], T_tool, (prev.q_old if prev else np.zeros(6))[None])
     q_old = _nearest(qa[0], va[0], la, prev.q_old if prev else None,

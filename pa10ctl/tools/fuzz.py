@@ -11,8 +11,10 @@ point a user would call:
 * ``urdf``: :func:`pa10ctl.load` on the file, then the mass matrix;
 * ``csv``: :func:`~pa10ctl.replacement.pipeline.stream_program`, what ``pa10ctl replace``
   runs (UX150 -> BX100L, CSV and report files, in chunks of 3 to 10 000 steps);
-* ``as``: :func:`~pa10ctl.replacement.as_report.replace_as`, what ``pa10ctl replace`` runs on
-  a Kawasaki AS save file (UX150 -> BX100L, the AS file and the report, sometimes its plot),
+* ``as``: :func:`~pa10ctl.replacement.as_report.replace_as` and
+  :func:`~pa10ctl.replacement.as_stream.stream_as` (what ``pa10ctl replace`` runs on a Kawasaki
+  AS save file, in chunks of 1 to 10 000 points and batches of 1 to 5 000 segments here), UX150
+  -> BX100L, the AS file and the report, sometimes its plot,
   mutated as above and with huge or non-finite values, decimal commas, other scripts' digits,
   CR-only and mixed line endings, file names with line breaks, point names with HTML, escape
   sequences and mathtext, unknown or unclosed sections, a FIFO or a device instead of a file.
@@ -21,7 +23,8 @@ Each case ends in one outcome:
 
 ``accepted``
     the input loaded and what came out is finite (a mass matrix, a conversion); an AS output
-    also reads back with the same programs and points, each point with its 6 values and its joint
+    is the same, byte for byte, from both conversions (program and report) and reads back
+    with the same programs and points, each point with its 6 values and its joint
     values within +-720 deg, one header line per header entry, every point converted in exact
     mode on the source's TCP, an unreachable point unchanged, no raw control character, tag or
     math delimiter in the header or the report's text, and segment labels drawn as plain text;
@@ -55,6 +58,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import datetime as _dt
 import json
 import math
 import os
@@ -94,7 +98,8 @@ _BAD_NUMBERS = ("nan", "inf", "-inf", "1e308", "-1e308", "1e400", "-1.0", "0", "
                 '"x"', "true", "[]", "")
 _BAD_ATTRIBUTES = ("nan", "inf", "-inf", "1e308", "-1", "0", "abc", "", "1 2", "1,5", "0x10")
 _BAD_CELLS = ("nan", "inf", "-inf", "1e308", "", "abc", "1,5", "1.5.2", "0x1p3", "'1'", "1e-400")
-_FILE_PROBLEM = re.compile(r"empty|expected a regular file|file not found|expected a program file")
+_FILE_PROBLEM = re.compile(r"empty|expected a regular file|file not found|expected a program file|"
+                           r"no point to convert")
 _LOCATOR = re.compile(r"'[^']+'|<[a-z]+|line \d+|#\d+|column|row|root links? \(")
 
 
@@ -739,12 +744,26 @@ class _Runner:
         from pa10ctl.replacement import Mode
         from pa10ctl.replacement import as_program as asp
         from pa10ctl.replacement.as_report import replace_as
+        from pa10ctl.replacement.as_stream import stream_as
         from pa10ctl.replacement.program_csv import MAX_ANGLE_DEG
 
         mode: Mode = rnd.choice(("thesis", "exact"))
         out, report = path.with_name("out.as"), path.with_name("out.md")
+        when = _dt.datetime(2026, 1, 1, tzinfo=_dt.timezone.utc)  # one header time for both
         res = replace_as(path, out, self.ux, self.bx, mode, report_path=report,
-                         plot=False).conversion
+                         plot=False, when=when).conversion
+        # what `pa10ctl replace X.as` runs: the streamed conversion, in small chunks here so
+        # that chunk boundaries fall inside the file; the same bytes as the one-shot one
+        streamed = path.with_name("out_streamed.as"), path.with_name("out_streamed.md")
+        try:
+            stream_as(path, streamed[0], self.ux, self.bx, mode, report_path=streamed[1],
+                      plot=False, when=when, chunk_points=rnd.choice((1, 3, 10_000)),
+                      segment_batch=rnd.choice((1, 2, 5_000)))
+        except Pa10ctlError as exc:
+            return f"the one-shot conversion accepted it, the streamed one refused it: {exc}"
+        if streamed[0].read_bytes() != out.read_bytes() or \
+                streamed[1].read_bytes() != report.read_bytes():
+            return "the streamed conversion's program or report differs from the one-shot one"
         back = asp.parse_as(out.read_bytes().decode("utf-8", "surrogateescape"), str(out))
         src = res.asfile
         if list(back.programs) != list(src.programs) or list(back.joints) != list(src.joints) \
