@@ -30,7 +30,7 @@ import re
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, TypedDict
 
 import numpy as np
 
@@ -58,7 +58,11 @@ from pa10ctl.replacement.conversion import (
 from pa10ctl.support.arrays import Array
 from pa10ctl.support.text import line_text, markdown_text
 
-__all__ = ["SegmentCheck", "AsConversion", "convert_as", "segment_table"]
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
+__all__ = ["AS_DEFAULTS", "AsConversion", "AsOptions", "SegmentCheck", "as_options", "convert_as",
+           "segment_table"]
 
 DEG = math.pi / 180.0
 SegmentStatus = Literal["ok", "failed", "not checked"]
@@ -351,42 +355,77 @@ def _resolve(st: Motion, trans: Mapping[str, Array], ka: seg.Kinematics, kb: seg
     return _Where(q_old, q_new, st.target)
 
 
+class AsOptions(TypedDict, total=False):
+    """The options of an AS conversion, by keyword (:func:`convert_as`, and the streamed
+    :func:`~pa10ctl.replacement.as_stream.stream_as`); :data:`AS_DEFAULTS` holds their
+    defaults.
+
+    Attributes:
+        branch, base_offset, tool, check_limits: as for
+            :func:`pa10ctl.replacement.conversion.convert` (``base_offset``: the new robot's
+            base in the old one's frame, 4x4 or ``[x y z R P Y]`` [m, rad, thesis RPY]).
+        samples, tolerance, max_step, sigma_tol: the segment checks
+            (:mod:`pa10ctl.replacement.segments`; ``tolerance`` [m], ``max_step`` [rad]).
+        when: the time written in the header (default: now, UTC).
+    """
+
+    branch: str | None
+    base_offset: Array | Sequence[float] | None
+    tool: Array | Sequence[float] | None
+    check_limits: bool
+    samples: int
+    tolerance: float
+    max_step: float
+    sigma_tol: float
+    when: _dt.datetime | None
+
+
+AS_DEFAULTS: AsOptions = {
+    "branch": None, "base_offset": None, "tool": None, "check_limits": True,
+    "samples": seg.SAMPLES, "tolerance": seg.TOLERANCE, "max_step": seg.MAX_STEP,
+    "sigma_tol": seg.SIGMA_TOL, "when": None}
+"""The defaults of :class:`AsOptions`."""
+
+
+def as_options(options: Mapping[str, Any], function: str) -> AsOptions:
+    """``options`` over :data:`AS_DEFAULTS`, the segment check settings checked.
+
+    Raises:
+        TypeError: an option that :class:`AsOptions` does not have (as for a keyword argument).
+        InputError: a bad segment check setting (:func:`check_settings`).
+    """
+    unknown = sorted(set(options) - set(AS_DEFAULTS))
+    if unknown:
+        raise TypeError(f"{function}() got an unexpected keyword argument '{unknown[0]}'")
+    o: AsOptions = {**AS_DEFAULTS, **options}  # type: ignore[typeddict-item]
+    check_settings(o["samples"], o["tolerance"], o["max_step"], o["sigma_tol"])
+    return o
+
+
 def convert_as(
     asfile: AsFile | str | Path,
     source: Any = "ux150",
     target: Any = "bx100l",
     mode: Mode = "thesis",
-    branch: str | None = None,
-    base_offset: Array | Sequence[float] | None = None,
-    tool: Array | Sequence[float] | None = None,
-    check_limits: bool = True,
-    samples: int = seg.SAMPLES,
-    tolerance: float = seg.TOLERANCE,
-    max_step: float = seg.MAX_STEP,
-    sigma_tol: float = seg.SIGMA_TOL,
-    when: _dt.datetime | None = None,
+    **options: Unpack[AsOptions],
 ) -> AsConversion:
     """Convert an AS save file (a parsed :class:`AsFile`, or a path) to ``target``.
 
     Args:
-        source, target, mode, branch, base_offset, tool, check_limits: as for
-            :func:`pa10ctl.replacement.conversion.convert` (``base_offset``: the new robot's
-            base in the old
-            one's frame, 4x4 or ``[x y z R P Y]`` [m, rad, thesis RPY]).
-        samples, tolerance, max_step, sigma_tol: the segment checks
-            (:mod:`pa10ctl.replacement.segments`).
-        when: the time written in the header (default: now, UTC).
+        source, target, mode: as for :func:`pa10ctl.replacement.conversion.convert`.
+        options: :class:`AsOptions`, by keyword.
 
     Raises:
         InputError: a robot that is not 6-axis, a bad transform or mode (from ``convert``).
         AsProgramError: ``asfile`` is a path to a malformed file.
     """
-    check_settings(samples, tolerance, max_step, sigma_tol)
+    o = as_options(options, "convert_as")
+    samples, tolerance = o["samples"], o["tolerance"]
     af = asfile if isinstance(asfile, AsFile) else read_as(asfile)
     check_has_points(af.file, len(af.joints), len(af.trans))
     ra, rb = six_axis(source, target)
-    B = _transform(base_offset, "base_offset")
-    T_tool = _transform(tool, "tool")
+    B = _transform(o["base_offset"], "base_offset")
+    T_tool = _transform(o["tool"], "tool")
     # transformation points first: a base offset that moves them out of range is refused
     # before any work
     new_trans: dict[str, Array] = {}
@@ -401,8 +440,8 @@ def convert_as(
     new_deg: dict[str, Array] = {}
     if names:
         q_deg = np.array([af.joints[n].q_deg for n in names])
-        conv = convert(q_deg * DEG, ra, rb, mode, branch=branch, base_offset=B, tool=T_tool,
-                       check_limits=check_limits)
+        conv = convert(q_deg * DEG, ra, rb, mode, branch=o["branch"], base_offset=B,
+                       tool=T_tool, check_limits=o["check_limits"])
         reachable = conv.reachable           # a property: computed once, not once per point
         for i, n in enumerate(names):
             joint_old[n] = q_deg[i] * DEG
@@ -414,7 +453,7 @@ def convert_as(
     trans_values = {n: p.xyzoat for n, p in af.trans.items()}
     checks = list(iter_segments(af.programs.values(), trans_values, ka, kb, joint_old,
                                 joint_new, B if B is not None else np.eye(4), tool_default,
-                                samples, tolerance, max_step, sigma_tol))
+                                samples, tolerance, o["max_step"], o["sigma_tol"]))
     flagged: list[tuple[str, str, bool]] = []
     if conv is not None:
         reach = conv.reachable     # a property: computed once, not once per point
@@ -425,7 +464,7 @@ def convert_as(
         counts.add(c, ra.name != rb.name)
     header = header_text(af.file, conv.frame if conv is not None else "-", len(names), flagged,
                          len(af.trans), bool(new_trans), sets_base(af.programs.values()),
-                         counts, ra.name, rb.name, mode, samples, tolerance, when)
+                         counts, ra.name, rb.name, mode, samples, tolerance, o["when"])
     status = counts.status
     text = render(af, joints=new_deg, trans=new_trans, header=header, status=status)
     return AsConversion(af, conv, names, new_deg, new_trans, tuple(checks), tuple(header), text,

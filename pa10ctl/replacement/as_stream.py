@@ -25,14 +25,13 @@ leaves every output as it was).
 
 from __future__ import annotations
 
-import datetime as _dt
 import os
 import shutil
 import tempfile
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any, BinaryIO
+from typing import IO, TYPE_CHECKING, Any, BinaryIO
 
 import numpy as np
 
@@ -42,10 +41,11 @@ from pa10ctl.replacement.as_conversion import (
     DEG,
     SEGMENT_BATCH,
     SEGMENT_TABLE_HEAD,
+    AsOptions,
     SegmentCheck,
     SegmentCounts,
+    as_options,
     check_has_points,
-    check_settings,
     header_text,
     iter_segments,
     moved_trans,
@@ -81,6 +81,9 @@ from pa10ctl.replacement.program_csv import Program
 from pa10ctl.replacement.report import ConversionStats, report_rows
 from pa10ctl.support.arrays import Array
 from pa10ctl.support.files import DEFAULT_MAX_INPUT_BYTES, open_input, staged_outputs
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["StreamedAsReplacement", "stream_as"]
 
@@ -211,17 +214,9 @@ def stream_as(
     *,
     chunk_points: int = 10_000,
     segment_batch: int = SEGMENT_BATCH,
-    branch: str | None = None,
-    base_offset: Array | Sequence[float] | None = None,
-    tool: Array | Sequence[float] | None = None,
-    check_limits: bool = True,
-    samples: int = seg.SAMPLES,
-    tolerance: float = seg.TOLERANCE,
-    max_step: float = seg.MAX_STEP,
-    sigma_tol: float = seg.SIGMA_TOL,
-    when: _dt.datetime | None = None,
     max_bytes: int = DEFAULT_MAX_INPUT_BYTES,
     progress: Callable[[int], None] | None = None,
+    **options: Unpack[AsOptions],
 ) -> StreamedAsReplacement:
     """:func:`~pa10ctl.replacement.as_report.replace_as` (without the page) in bounded memory:
     the same program and report, byte for byte (see the module docstring).
@@ -239,10 +234,10 @@ def stream_as(
             :func:`~pa10ctl.replacement.as_report.replace_as`.
         chunk_points: joint points converted at a time.
         segment_batch: segments checked at a time.
-        branch, base_offset, tool, check_limits, samples, tolerance, max_step, sigma_tol, when:
-            as for :func:`~pa10ctl.replacement.as_conversion.convert_as`.
         max_bytes: the input's size cap [bytes].
         progress: called with the number of joint points converted so far after each chunk.
+        options: :class:`~pa10ctl.replacement.as_conversion.AsOptions`, by keyword, as for
+            :func:`~pa10ctl.replacement.as_conversion.convert_as`.
 
     Raises:
         InputError: an output that is not an ``.as`` file, a bad output path, a bad setting.
@@ -261,17 +256,18 @@ def stream_as(
     paths = [*([] if report is None else _report_paths(report, plot)), out]
     names = [*(["report"] * (len(paths) - 1)), "output"]
     inputs = {"program": program_path}
-    check_settings(samples, tolerance, max_step, sigma_tol)
+    o = as_options(options, "stream_as")
+    samples, tolerance = o["samples"], o["tolerance"]
     ra, rb = six_axis(source, target)
-    B = _transform(base_offset, "base_offset")
-    T_tool = _transform(tool, "tool")
+    B = _transform(o["base_offset"], "base_offset")
+    T_tool = _transform(o["tool"], "tool")
     file = str(Path(program_path))
     with staged_outputs(paths, names, inputs=inputs) as streams, \
             tempfile.TemporaryFile() as point_rows, tempfile.TemporaryFile() as point_names, \
             tempfile.TemporaryFile() as segment_rows:
         joints = _Joints(ra, rb, mode, chunk_points, point_names if report else None,
-                         point_rows if report else None, branch=branch, base_offset=B,
-                         tool=T_tool, check_limits=check_limits, progress=progress)
+                         point_rows if report else None, branch=o["branch"], base_offset=B,
+                         tool=T_tool, check_limits=o["check_limits"], progress=progress)
         trans_values: list[tuple[float, ...]] = []
         trans_names: list[str] = []
 
@@ -311,7 +307,7 @@ def stream_as(
                                _Rows(scanner.joints, q_old), _Rows(scanner.joints, q_new),
                                B if B is not None else np.eye(4),
                                T_tool if T_tool is not None else _own_tool(ra), samples,
-                               tolerance, max_step, sigma_tol, segment_batch):
+                               tolerance, o["max_step"], o["sigma_tol"], segment_batch):
             counts.add(c, ra.name != rb.name)
             n_segments += 1
             if report is not None:
@@ -321,7 +317,7 @@ def stream_as(
         header = header_text(file, joints.frame, joints.count, joints.flagged,
                              len(scanner.trans), bool(new_trans),
                              sets_base(scanner.programs.values()), counts, ra.name, rb.name,
-                             mode, samples, tolerance, when)
+                             mode, samples, tolerance, o["when"])
 
         # pass 2: the program
         program = streams[-1]
