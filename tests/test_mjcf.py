@@ -1,4 +1,4 @@
-"""The MJCF export (issue 14): MuJoCo's mass matrix and bias forces equal Pinocchio's, the
+"""The MJCF export: MuJoCo's mass matrix and bias forces equal Pinocchio's, the
 description's armature, damping, friction and limits reach MuJoCo, the UX150 parallelogram closes
 as a ``connect`` constraint and its passive fall follows ClosedChain, and what MuJoCo cannot
 represent is refused with nothing written."""

@@ -59,7 +59,7 @@ def test_columns_in_any_order_and_comments() -> None:
     ("\ufeff" + HEADER + ROW, 1, None, "byte-order mark"),
     (HEADER + "1,nan,2,3,4,5,6\n", 2, "j1", "finite"),
     (HEADER + "1.5,1,2,3,4,5,6\n", 2, "step", "integer"),
-    # hostile and careless programs (issue 12): no silent overflow, order or huge angles
+    # hostile and careless programs: no silent overflow, order or huge angles
     (HEADER + ROW + "1e300,1,2,3,4,5,6\n", 3, "step", "from 0 to 1000000000"),
     (HEADER + ROW + "1" * 30 + ",1,2,3,4,5,6\n", 3, "step", "from 0 to 1000000000"),
     (HEADER + "-3,1,2,3,4,5,6\n", 2, "step", "from 0 to"),
@@ -311,7 +311,7 @@ def test_ten_thousand_steps_convert_in_one_vectorised_call(tmp_path: Path, rng, 
         assert len((tmp_path / f"{mode}.csv").read_text(encoding="utf-8").splitlines()) == 10001
 
 
-# -- streaming (issue 12: 1 000 000 steps in bounded memory) -------------------------------------
+# -- streaming (1 000 000 steps in bounded memory) -----------------------------------------------
 def _flagged_program(rng: np.random.Generator, n: int) -> np.ndarray:
     """A PG_0-like program with steps beyond the UX150's reach (from a BX100L) and outside
     the JT1 limits."""

@@ -1,6 +1,6 @@
 """Reliability: reliability test 3 (fuzzing), 9/10 (long runs), 14 (saturation), 16
 (non-finite input), 18 (IK limits), 19 (malformed programs), 21 (viewer), 22 (determinism), and
-issue 8 item 1 (an input-validation audit of the public API) and item 5 (faults).
+an input-validation audit of the public API and fault tests.
 
 The audit calls every public entry point once with good arguments (it must work) and then once
 per array argument with a wrong size and with a NaN, and expects a :class:`Pa10ctlError`
@@ -52,7 +52,7 @@ UX_Q = np.deg2rad(np.array([[10.0, 20.0, -10.0, 5.0, -40.0, 30.0],
                             [-20.0, 5.0, 10.0, -15.0, -60.0, 0.0]]))  # a 2-step UX150 program
 
 
-# -- issue 8 item 1: the validation audit ----------------------------------------------------
+# -- the validation audit -------------------------------------------------------------------
 class Ctx:
     """The robots the audit calls on (loaded once per session)."""
 
@@ -317,7 +317,7 @@ def test_audit_bad_argument_is_a_typed_error(entry: Entry, arg: str, how: str, c
 
 
 def test_data_for_another_model_is_refused(load_robot: Any) -> None:
-    """Issue 8 item 1: a 7-joint configuration given to the 6-joint PA10 is refused, naming the
+    """A 7-joint configuration given to the 6-joint PA10 is refused, naming the
     robot and its joints (never reshaped or cut)."""
     pa10, seven = load_robot("pa10"), load_robot("pa10_7c")
     with pytest.raises(InputError, match="robot 'pa10'"):
@@ -328,7 +328,7 @@ def test_data_for_another_model_is_refused(load_robot: Any) -> None:
         ux150.kinematics().fk_flange(np.zeros((2, 7)))
 
 
-# -- RELIABILITY 3 / issue 8 item 3: fuzzing the file inputs ---------------------------------
+# -- RELIABILITY 3: fuzzing the file inputs --------------------------------------------------
 def test_fuzz_campaign_in_ci() -> None:
     """400 mutated TOML descriptions, URDFs, program CSVs and AS programs: each a typed error that
     says where, or an accepted input with finite results; no crash, no partial file, each under
@@ -491,7 +491,7 @@ def test_nan_torque_stops_the_run_naming_step_and_joint(load_robot: Any) -> None
     assert len(exc.log) == 5 and np.all(np.isfinite(exc.log.tau))
 
 
-# -- issue 8 item 5: faults -------------------------------------------------------------------
+# -- faults ---------------------------------------------------------------------------------
 class _FrozenSensor(environment.ForceSensor):
     """A sensor that keeps returning its first reading (a frozen driver)."""
 

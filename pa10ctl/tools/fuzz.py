@@ -288,7 +288,7 @@ def _t_replace_field(text: str, rnd: random.Random) -> tuple[str, str]:
 
 
 def _t_hostile(text: str, rnd: random.Random) -> tuple[str, str]:
-    """The hostile descriptions of issue 12: control characters in names, deep nesting,
+    """The hostile descriptions: control characters in names, deep nesting,
     ``extends`` of a FIFO, a device or a folder."""
     kind = rnd.choice(["nul", "esc", "fffe", "nested", "extends_fifo", "extends_device",
                        "extends_folder"])
@@ -399,7 +399,7 @@ def _u_tree(text: str, rnd: random.Random) -> tuple[str, str]:
 
 
 def _u_hostile(text: str, rnd: random.Random) -> tuple[str, str]:
-    """The hostile URDFs of issue 12: a DOCTYPE hiding a second robot, entities, meshes outside
+    """The hostile URDFs: a DOCTYPE hiding a second robot, entities, meshes outside
     the URDF's folder."""
     kind = rnd.choice(["doctype_robot", "entity", "mesh_absolute", "mesh_parent", "mesh_file"])
     body = re.sub(r"^<\?xml[^>]*>\s*", "", text)
@@ -419,7 +419,7 @@ def _u_hostile(text: str, rnd: random.Random) -> tuple[str, str]:
 
 # CSV-specific
 def _c_hostile(text: str, rnd: random.Random) -> tuple[str, str]:
-    """The hostile programs of issue 12: huge or odd step numbers, huge angles, long cells."""
+    """The hostile programs: huge or odd step numbers, huge angles, long cells."""
     lines = _lines(text)
     if len(lines) < 3:
         return text, "too short"
