@@ -423,6 +423,24 @@ def test_step_arrays_are_checked_before_anything_is_written(load_robot, label, o
         np.testing.assert_array_equal(np.asarray(args[k]), v)
 
 
+@pytest.mark.parametrize("oracle", [False, True], ids=["native", "python"])
+@pytest.mark.parametrize("t", ["0.1", None, True, float("nan"), float("inf")])
+def test_the_step_time_is_checked_before_anything_is_written(load_robot, oracle, t) -> None:
+    """``compute(t, ...)`` with a time that is no finite number: an InputError naming ``t``
+    (nanobind's TypeError before, or NaN torques), on both paths."""
+    robot = load_robot("pa10")
+    c = _controllers(robot)["osid_zyz"]()
+    if oracle:
+        c.python_oracle()
+    q0 = experiments.thesis_start(robot)
+    c.reset(q0, np.zeros(6))
+    out = np.full(6, 7.0)
+    with pytest.raises(InputError, match="^t: expected a finite time") as info:
+        c.compute(t, q0, np.zeros(6), np.zeros(6), out)
+    assert info.value.argument == "t"
+    np.testing.assert_array_equal(out, 7.0)
+
+
 def test_the_valid_step_arrays_still_run_and_agree(load_robot) -> None:
     robot = load_robot("pa10")
     q0 = experiments.thesis_start(robot)

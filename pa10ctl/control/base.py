@@ -213,17 +213,22 @@ class Controller(ABC):
     def _native_step(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
         """The compiled step, on a native model equal to ``self.model`` now (its values copied
         in again if the model changed in place)."""
+        from pa10ctl.native import check_step_time
+
+        check_step_time(t)
         self._source.sync()
         if self._unit_q:
             self.robot.check_q(q)
         self._native.compute(t, q, v, wrench, out)
 
-    def _check_step(self, q: Array, v: Array, wrench: Array, out: Array) -> None:
-        """The arrays of a Python step follow the native step's rule
-        (:func:`pa10ctl.native.check_step_arrays`); on a robot with continuous joints, ``q``
-        follows :meth:`~pa10ctl.model.Robot.check_q` (unit pairs) at every step, native or not."""
-        from pa10ctl.native import check_step_arrays
+    def _check_step(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
+        """The time and arrays of a Python step follow the native step's rule
+        (:func:`pa10ctl.native.check_step_time`, :func:`pa10ctl.native.check_step_arrays`); on
+        a robot with continuous joints, ``q`` follows :meth:`~pa10ctl.model.Robot.check_q`
+        (unit pairs) at every step, native or not."""
+        from pa10ctl.native import check_step_arrays, check_step_time
 
+        check_step_time(t)
         check_step_arrays(self.nq, self.nv, q, v, wrench, out)
         if self._unit_q:
             self.robot.check_q(q)

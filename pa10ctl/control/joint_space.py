@@ -75,7 +75,7 @@ class JointSpaceController(Controller):
         if self._native is not None:
             self._native_step(t, q, v, wrench, out)
         else:
-            self._check_step(q, v, wrench, out)
+            self._check_step(t, q, v, wrench, out)
             self.python_step(t, q, v, wrench, out)
 
     @abstractmethod

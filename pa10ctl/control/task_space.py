@@ -232,7 +232,7 @@ class TaskSpaceController(Controller):
             SingularityError: the ZYZ rate matrix is singular (theta = 0 or pi).
         """
         if self._native is None:
-            self._check_step(q, v, wrench, out)
+            self._check_step(t, q, v, wrench, out)
             self.python_step(t, q, v, wrench, out)
             return
         try:

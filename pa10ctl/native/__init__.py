@@ -28,6 +28,7 @@ ones use. A model whose structure changed (other joints or frames) is refused.
 
 from __future__ import annotations
 
+import math
 from typing import Any, NoReturn
 
 import numpy as np
@@ -44,8 +45,8 @@ except ImportError as exc:  # pragma: no cover - only without a built extension
 else:
     _IMPORT_ERROR = None
 
-__all__ = ["SUPPORTED_JOINTS", "available", "check_step_arrays", "core", "native_model",
-           "refuse_step_array"]
+__all__ = ["SUPPORTED_JOINTS", "available", "check_step_arrays", "check_step_time", "core",
+           "native_model", "refuse_step_array"]
 
 Array = npt.NDArray[np.float64]
 
@@ -187,6 +188,17 @@ def native_model(robot: Any) -> Any:
     """The native model of a :class:`~pa10ctl.model.Robot`, equal to ``robot.model`` now (its
     values copied in again if they changed since it was built; see the module docstring)."""
     return native_source(robot).sync()
+
+
+def check_step_time(t: object) -> None:
+    """The time of one control step (``Controller.compute``): a finite real number [s].
+
+    Raises:
+        InputError: a string, ``None``, a boolean, NaN or an infinity.
+    """
+    if isinstance(t, (bool, np.bool_)) or not isinstance(t, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(t):
+        raise InputError("t", "a finite time [s]", repr(t)[:80])
 
 
 def check_step_arrays(nq: int, nv: int, q: object, v: object, wrench: object,
