@@ -38,6 +38,7 @@ import pinocchio as pin
 
 from pa10ctl.errors import InputError
 from pa10ctl.model import Robot
+from pa10ctl.native import check_step_arrays, check_step_time
 
 __all__ = ["Controller", "apply_gain", "gain_diagonal", "gain_matrix", "wrench_to_joint_torque"]
 
@@ -213,8 +214,6 @@ class Controller(ABC):
     def _native_step(self, t: float, q: Array, v: Array, wrench: Array, out: Array) -> None:
         """The compiled step, on a native model equal to ``self.model`` now (its values copied
         in again if the model changed in place)."""
-        from pa10ctl.native import check_step_time
-
         check_step_time(t)
         self._source.sync()
         if self._unit_q:
@@ -226,8 +225,6 @@ class Controller(ABC):
         (:func:`pa10ctl.native.check_step_time`, :func:`pa10ctl.native.check_step_arrays`); on
         a robot with continuous joints, ``q`` follows :meth:`~pa10ctl.model.Robot.check_q`
         (unit pairs) at every step, native or not."""
-        from pa10ctl.native import check_step_arrays, check_step_time
-
         check_step_time(t)
         check_step_arrays(self.nq, self.nv, q, v, wrench, out)
         if self._unit_q:
